@@ -1,0 +1,42 @@
+# auv-torchrl — one-command set-up: `make train` and `make test` install into .venv first when needed.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+export MUJOCO_GL ?= egl
+export PYOPENGL_PLATFORM ?= egl
+
+.PHONY: install test test-all lint train sweep report bench clean
+
+$(STAMP): pyproject.toml
+	@test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e ".[dev]"
+	@touch $(STAMP)
+
+install: $(STAMP)
+
+test: $(STAMP)
+	$(BIN)/pytest -m "not slow" $(ARGS)
+
+test-all: $(STAMP)
+	$(BIN)/pytest $(ARGS)
+
+lint: $(STAMP)
+	$(BIN)/ruff check auv_torchrl tests
+	$(BIN)/ruff format --check auv_torchrl tests
+
+train: $(STAMP)
+	$(BIN)/auv-train $(ARGS)
+
+sweep: $(STAMP)
+	bash launch/table1.sh $(ARGS)
+
+report: $(STAMP)
+	$(BIN)/auv-report $(or $(DIR),multirun) $(ARGS)
+
+bench: $(STAMP)
+	$(BIN)/auv-bench $(ARGS)
+
+clean:
+	rm -rf outputs multirun .pytest_cache .ruff_cache

@@ -1,0 +1,5 @@
+defaults:
+  - base_algo
+  - _self_
+
+name: discrete_sac

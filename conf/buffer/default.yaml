@@ -1,0 +1,3 @@
+defaults:
+  - base_buffer
+  - _self_

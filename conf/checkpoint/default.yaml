@@ -1,0 +1,3 @@
+defaults:
+  - base_checkpoint
+  - _self_

@@ -1,0 +1,3 @@
+defaults:
+  - base_collector
+  - _self_

@@ -1,0 +1,6 @@
+defaults:
+  - base_current
+  - _self_
+
+kind: none
+intensity: 0.0

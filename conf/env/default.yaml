@@ -1,0 +1,3 @@
+defaults:
+  - base_env
+  - _self_

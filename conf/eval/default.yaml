@@ -1,0 +1,3 @@
+defaults:
+  - base_eval
+  - _self_

@@ -1,0 +1,5 @@
+defaults:
+  - base_logger
+  - _self_
+
+backend: wandb

@@ -1,0 +1,3 @@
+defaults:
+  - base_model
+  - _self_

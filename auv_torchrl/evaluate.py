@@ -1,0 +1,153 @@
+"""auv-eval: evaluate a policy (random | los | checkpoint) on held-out routes and seeds, write the eval JSON.
+
+    auv-eval policy=los current.intensity=0.5 eval.episodes=150 seed=0 eval.output=results/los_0.5.json
+    python -m auv_torchrl.evaluate policy=checkpoint checkpoint=runs/x/ckpt
+
+Episode k runs on env seed `seed + eval.seed_offset + k` (routes and currents drawn from it), so evaluation
+never replays a training episode. Bad settings print one message and exit 2, writing nothing.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+import hydra  # noqa: E402
+from omegaconf import DictConfig, OmegaConf  # noqa: E402
+
+from auv_torchrl.config import CONF_DIR, register_configs  # noqa: E402
+from auv_torchrl.errors import AUVTorchRLError, CheckpointError, ConfigError  # noqa: E402
+
+POLICY_CHOICES = ("random", "los", "checkpoint")
+RUN_DIR_FILE = "eval.json"
+# `checkpoint=PATH` on the command line: conf/checkpoint/ is also a config group (training's), so Hydra would
+# read it as a group choice; main() takes the argument out and _app sets cfg.checkpoint from it.
+_CHECKPOINT_ARG: list[str | None] = []
+
+
+def check_config(cfg: DictConfig) -> None:
+    """Reject bad settings before any simulation starts (ConfigError / CheckpointError)."""
+    if cfg.eval.episodes < 1:
+        raise ConfigError(f"eval.episodes must be >= 1, got {cfg.eval.episodes}")
+    if cfg.policy not in POLICY_CHOICES:
+        raise ConfigError(f"unknown policy {cfg.policy!r}: choose one of {', '.join(POLICY_CHOICES)}")
+    if cfg.policy == "checkpoint":
+        if not cfg.checkpoint:
+            raise ConfigError("policy=checkpoint needs checkpoint=PATH")
+        if not Path(cfg.checkpoint).exists():
+            raise CheckpointError(f"checkpoint not found: {cfg.checkpoint}")
+    if cfg.eval.output is not None and Path(cfg.eval.output).is_dir():
+        raise ConfigError(f"eval.output is a directory, expected a file path: {cfg.eval.output}")
+
+
+def build_env(cfg: DictConfig):
+    """The TorchRL env for this evaluation's env/current config."""
+    from auv_torchrl.envs import make_env_from_config
+
+    return make_env_from_config(cfg)
+
+
+def build_policy(cfg: DictConfig, env, seed: int):
+    if cfg.policy == "checkpoint":
+        try:
+            from auv_torchrl.agents import load_policy
+        except ImportError as exc:
+            raise CheckpointError(
+                "policy=checkpoint needs auv_torchrl.agents.load_policy, which this install lacks") from exc
+        return load_policy(cfg.checkpoint, env)
+    from auv_torchrl.agents.baselines import make_policy
+
+    return make_policy(cfg.policy, env, seed=seed)
+
+
+def run(cfg: DictConfig, run_dir: str | None = None) -> dict:
+    """Evaluate as configured; returns the eval dict and writes it (eval.output, run_dir/eval.json)."""
+    from auv_torchrl.evaluation import evaluate_policy, format_table, write_json
+
+    check_config(cfg)
+    seed = int(cfg.seed) + int(cfg.eval.seed_offset)
+    env = build_env(cfg)
+    try:
+        policy = build_policy(cfg, env, seed)
+        start = time.perf_counter()
+        stats = evaluate_policy(env, policy, int(cfg.eval.episodes), seed)
+        wall = time.perf_counter() - start
+    finally:
+        env.close()
+    result = {
+        "policy": str(cfg.policy),
+        "intensity": None if cfg.current.intensity is None else float(cfg.current.intensity),
+        "episodes": stats["episodes"],
+        "seed": int(cfg.seed),
+        "route_seeds": "held-out",
+        "per_agent": stats["per_agent"],
+        "mean_success_rate": stats["mean_success_rate"],
+        "config": OmegaConf.to_container(cfg, resolve=True),
+        "episode_example": stats.get("episode_example"),
+    }
+    for path in [cfg.eval.output, run_dir and str(Path(run_dir) / RUN_DIR_FILE)]:
+        if path:
+            write_json(result, path)
+    print(format_table(result), flush=True)
+    print(f"env seeds {seed}..{seed + stats['episodes'] - 1}, {wall:.1f} s", flush=True)
+    return result
+
+
+register_configs()
+
+
+@hydra.main(config_path=str(CONF_DIR), config_name="evaluate", version_base="1.3")
+def _app(cfg: DictConfig) -> None:
+    from hydra.core.hydra_config import HydraConfig
+
+    if _CHECKPOINT_ARG:
+        cfg.checkpoint = _CHECKPOINT_ARG[-1]
+    try:
+        run(cfg, HydraConfig.get().runtime.output_dir)
+    except AUVTorchRLError as exc:
+        print(f"auv-eval: error: {exc}", file=sys.stderr)
+        sys.exit(2)
+
+
+def _precheck(argv: list[str]) -> None:
+    """Compose the plain overrides first, so a typo or wrong type exits 2 with Hydra's one-line message."""
+    if any(a.startswith("-") for a in argv):
+        return  # Hydra flags (--help, --cfg, -m, ...): Hydra handles those itself
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    from auv_torchrl.config import compose
+
+    overrides = [a for a in argv if not a.startswith(("hydra.", "hydra/", "+hydra", "~hydra"))]
+    try:
+        compose(overrides, config_name="evaluate")
+    except (HydraException, OmegaConfBaseException, ValueError) as exc:
+        cause = f" ({exc.__cause__})" if exc.__cause__ is not None else ""
+        print(f"auv-eval: error: {exc}{cause}", file=sys.stderr)
+        sys.exit(2)
+
+
+def _take_checkpoint_arg(argv: list[str]) -> list[str]:
+    rest = []
+    for arg in argv:
+        if arg.startswith("checkpoint="):
+            value = arg.split("=", 1)[1].strip("'\"")
+            _CHECKPOINT_ARG.append(None if value in ("", "null") else value)
+        else:
+            rest.append(arg)
+    return rest
+
+
+def main() -> None:
+    sys.argv = [sys.argv[0], *_take_checkpoint_arg(sys.argv[1:])]
+    _precheck(sys.argv[1:])
+    _app()
+
+
+if __name__ == "__main__":
+    main()

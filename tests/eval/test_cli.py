@@ -1,0 +1,58 @@
+"""auv-eval as a user runs it: a subprocess, real env, real JSON; bad settings exit 2 with one message."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from auv_torchrl.evaluation import check_result
+
+REPO = Path(__file__).resolve().parents[2]
+TINY = ["env.camera.size=16", "env.max_steps=40", "env.pipeline.length=30", "current.intensity=0.25"]
+
+
+def _auv_eval(args, cwd):
+    env = {**os.environ, "MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "egl"}
+    return subprocess.run([sys.executable, "-m", "auv_torchrl.evaluate", *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["eval.episodes=0"], "eval.episodes"),
+    (["policy=foo"], "unknown policy 'foo'"),
+    (["policy=checkpoint", "checkpoint=does/not/exist.pt"], "does/not/exist.pt"),
+    (["policy=checkpoint"], "checkpoint=PATH"),
+    (["eval.episodez=3"], "episodez"),
+    (["eval.episodes=many"], "eval.episodes"),
+])
+def test_bad_settings_exit_2_with_one_message_and_no_file(tmp_path, args, needle):
+    out = tmp_path / "eval.json"
+    proc = _auv_eval([*args, f"eval.output={out}"], tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    assert needle in proc.stderr
+    assert "Traceback" not in proc.stderr + proc.stdout
+    assert not out.exists()
+    assert not list(tmp_path.rglob("*.json"))
+
+
+def test_auv_eval_end_to_end_writes_contract_json(tmp_path):
+    out = tmp_path / "res" / "los.json"
+    proc = _auv_eval(["policy=los", "eval.episodes=2", "seed=3", f"eval.output={out}",
+                      f"hydra.run.dir={tmp_path / 'run'}", *TINY], tmp_path)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    result = json.loads(out.read_text())
+    check_result(result)
+    assert result["policy"] == "los" and result["episodes"] == 2 and result["intensity"] == 0.25
+    assert result["seed"] == 3 and result["config"]["env"]["camera"]["size"] == 16
+    n = len(result["per_agent"])
+    assert n == result["config"]["env"]["n_agents"]
+    for agent in result["per_agent"]:
+        assert 0 < agent["mean_steps"] <= 40
+    ex = result["episode_example"]
+    assert len(ex["agents"]) == n and len(ex["route"]) >= 2
+    assert all(len(p) == 3 for p in ex["route"]) and all(len(p) == 3 for p in ex["agents"][0])
+    assert json.loads((tmp_path / "run" / "eval.json").read_text()) == result
+    assert "success" in proc.stdout and "mean_success" in proc.stdout

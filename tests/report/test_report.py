@@ -13,9 +13,8 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 import yaml
-from conftest import LOS, SAC, eval_json, make_sweep, train_cfg, write
+from report_fixtures import LOS, SAC, eval_json, make_sweep, train_cfg, write
 
-from auv_torchrl.errors import ReportError
 from auv_torchrl.evaluation import wilson_interval
 from auv_torchrl.report import figures
 from auv_torchrl.report.cli import main

@@ -67,7 +67,7 @@ def build_policy(cfg: DictConfig, env, seed: int):
 
 def run(cfg: DictConfig, run_dir: str | None = None) -> dict:
     """Evaluate as configured; returns the eval dict and writes it (eval.output, run_dir/eval.json)."""
-    from auv_torchrl.evaluation import evaluate_policy, format_table, write_json
+    from auv_torchrl.evaluation import evaluate_policy, format_table, write_gif, write_json
 
     check_config(cfg)
     seed = int(cfg.seed) + int(cfg.eval.seed_offset)
@@ -75,7 +75,8 @@ def run(cfg: DictConfig, run_dir: str | None = None) -> dict:
     try:
         policy = build_policy(cfg, env, seed)
         start = time.perf_counter()
-        stats = evaluate_policy(env, policy, int(cfg.eval.episodes), seed)
+        frames = [] if cfg.eval.video else None
+        stats = evaluate_policy(env, policy, int(cfg.eval.episodes), seed, frames=frames)
         wall = time.perf_counter() - start
     finally:
         env.close()
@@ -93,6 +94,10 @@ def run(cfg: DictConfig, run_dir: str | None = None) -> dict:
     for path in [cfg.eval.output, run_dir and str(Path(run_dir) / RUN_DIR_FILE)]:
         if path:
             write_json(result, path)
+    if frames:  # eval.video: episode 0 through the AUVs' cameras, beside each JSON
+        for path in [cfg.eval.output, run_dir and str(Path(run_dir) / RUN_DIR_FILE)]:
+            if path:
+                write_gif(frames, Path(path).with_suffix(".gif"))
     print(format_table(result), flush=True)
     print(f"env seeds {seed}..{seed + stats['episodes'] - 1}, {wall:.1f} s", flush=True)
     return result

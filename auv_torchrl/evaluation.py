@@ -64,8 +64,18 @@ def _route_of(env) -> list | None:
     return None
 
 
-def run_episode(env, policy, seed: int, record: bool = False, max_steps: int | None = None) -> dict:
-    """Play one episode after env.set_seed(seed); per-agent sums over the steps each agent was running."""
+def _tile(td: TensorDictBase) -> np.ndarray:
+    """The AUVs' camera images side by side, [H, N*W, 3] uint8."""
+    pix = td.get(("agents", "observation", "pixels")).detach().cpu().numpy()  # [N, 3, H, W]
+    return np.concatenate(list(pix.transpose(0, 2, 3, 1)), axis=1)
+
+
+def run_episode(env, policy, seed: int, record: bool = False, max_steps: int | None = None,
+                frames: list | None = None) -> dict:
+    """Play one episode after env.set_seed(seed); per-agent sums over the steps each agent was running.
+
+    record: also return the route and AUV tracks ("example"); frames: a list the camera tiles go to.
+    """
     env.set_seed(int(seed))
     _reset_policy(policy)
     td = env.reset()
@@ -77,6 +87,8 @@ def run_episode(env, policy, seed: int, record: bool = False, max_steps: int | N
     route = _route_of(env) if record else None
     tracks = [[p] for p in _np(td, ("agents", "observation", "position")).reshape(n, 3).tolist()] \
         if record else None
+    if frames is not None:
+        frames.append(_tile(td))
     limit = max_steps if max_steps is not None else 10_000
     with torch.no_grad():
         for _ in range(limit):
@@ -95,6 +107,8 @@ def run_episode(env, policy, seed: int, record: bool = False, max_steps: int | N
                 pos = _np(nxt, ("agents", "observation", "position")).reshape(n, 3)
                 for i in range(n):
                     tracks[i].append(pos[i].round(3).tolist())
+            if frames is not None:
+                frames.append(_tile(nxt))
             if bool(nxt.get("done").any()):
                 break
             td = step_mdp(td)
@@ -127,17 +141,19 @@ def summarize(episodes: list[dict]) -> list[dict]:
 
 
 def evaluate_policy(env, policy, episodes: int, seed: int, record_example: bool = True,
-                    progress=None) -> dict:
+                    progress=None, frames: list | None = None) -> dict:
     """Play `episodes` episodes (episode k after env.set_seed(seed + k)) and return the eval dict.
 
     The dict holds "episodes", "seed", "per_agent", "mean_success_rate" and, with record_example,
     "episode_example" (episode 0's route and AUV tracks). auv-eval adds "policy" and "intensity".
+    `frames`, if a list, receives episode 0's camera images (one [H, N*W, 3] tile per step).
     """
     if int(episodes) < 1:
         raise ConfigError(f"eval.episodes must be >= 1, got {episodes}")
     played = []
     for k in range(int(episodes)):
-        played.append(run_episode(env, policy, seed + k, record=record_example and k == 0))
+        played.append(run_episode(env, policy, seed + k, record=record_example and k == 0,
+                                  frames=frames if k == 0 else None))
         if progress is not None:
             progress(k + 1)
     per_agent = summarize(played)
@@ -165,6 +181,23 @@ def check_result(result: dict) -> None:
         lo, hi = agent["ci95"]
         if not 0.0 <= lo <= agent["success_rate"] <= hi <= 1.0:
             raise ValueError(f"per_agent[{i}] ci95 {agent['ci95']} does not bracket {agent['success_rate']}")
+
+
+def write_gif(frames: list, path: str | os.PathLike, fps: float = 8.0) -> Path:
+    """Write camera tiles as a GIF atomically."""
+    import imageio.v3 as iio
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".gif", dir=path.parent)
+    os.close(fd)
+    try:
+        iio.imwrite(tmp, np.stack(frames), extension=".gif", duration=1000.0 / fps, loop=0)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
 
 
 def write_json(result: dict, path: str | os.PathLike) -> Path:

@@ -1,0 +1,231 @@
+"""Ray-cast underwater camera: one `mj_multiRay` ray per pixel, Lambertian shading, water optics.
+
+A drop-in for the OpenGL camera (`env.camera.backend=raycast`): same pose (data.cam_xpos / cam_xmat), same
+perspective as MuJoCo's renderer (fovy is vertical, pixel centres), so what is visible agrees with OpenGL.
+Image formation per pixel, distance d along the ray (docs/CAMERA.md):
+
+    I = J * exp(-c * d) + water_rgb * (1 - exp(-b * d)),   J = rgb_geom * (ambient + (1 - ambient) * max(0, n.l))
+
+c and b are per channel (red attenuates first); a miss is d = inf, i.e. the water colour.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from auv_torchrl.errors import ConfigError
+
+# Jerlov-like coastal water, per metre, (R, G, B): red is absorbed several times faster than blue-green.
+DEFAULT_ATTENUATION = (0.45, 0.12, 0.09)
+DEFAULT_BACKSCATTER = (0.12, 0.15, 0.17)
+DEFAULT_WATER_RGB = (0.04, 0.22, 0.30)
+# MuJoCo's default visible groups (mjvOption.geomgroup): 0, 1 and 2.
+DEFAULT_GEOMGROUP = (1, 1, 1, 0, 0, 0)
+_FAR = 1e30  # stands in for the infinite distance of a miss in the float32 shading
+_MJ_DEFAULT_RGBA = np.array([0.5, 0.5, 0.5, 1.0], dtype=np.float32)
+
+
+def camera_ray_directions(height: int, width: int, fovy_deg: float) -> np.ndarray:
+    """Unit ray directions [H*W, 3] in the camera frame, row-major from the top-left pixel.
+
+    MuJoCo cameras look along -z with y up and x to the right; fovy is the vertical field of view and the
+    horizontal half-extent is tan(fovy/2) * W/H, as in mjv's frustum. Rays go through pixel centres.
+    """
+    half = np.tan(np.deg2rad(fovy_deg) / 2.0)
+    x = (2.0 * (np.arange(width) + 0.5) / width - 1.0) * half * (width / height)
+    y = (1.0 - 2.0 * (np.arange(height) + 0.5) / height) * half
+    xx, yy = np.meshgrid(x, y)
+    dirs = np.stack([xx, yy, -np.ones_like(xx)], axis=-1).reshape(-1, 3)
+    return dirs / np.linalg.norm(dirs, axis=1, keepdims=True)
+
+
+def geom_colours(model: mujoco.MjModel) -> np.ndarray:
+    """Linear RGB [ngeom + 1, 3] per geom as MuJoCo's renderer picks it; the extra last row (misses) is 0.
+
+    A geom with a material and the default geom rgba takes the material's rgba (mjv's rule); a material
+    with an RGB texture is modulated by the texture's mean colour (a flat stand-in for the texture).
+    """
+    out = np.zeros((model.ngeom + 1, 3), dtype=np.float64)
+    for g in range(model.ngeom):
+        rgba = np.asarray(model.geom_rgba[g], dtype=np.float32)
+        mat = int(model.geom_matid[g])
+        if mat >= 0 and np.array_equal(rgba, _MJ_DEFAULT_RGBA):
+            rgba = np.asarray(model.mat_rgba[mat], dtype=np.float32)
+        rgb = rgba[:3].astype(np.float64)
+        if mat >= 0:
+            rgb = rgb * _texture_mean(model, mat)
+        out[g] = rgb
+    return out
+
+
+def _texture_mean(model: mujoco.MjModel, mat: int) -> np.ndarray:
+    texid = np.atleast_1d(model.mat_texid[mat])
+    tex = int(texid[mujoco.mjtTextureRole.mjTEXROLE_RGB] if texid.size > 1 else texid[0])
+    if tex < 0 or int(model.tex_nchannel[tex]) < 3:
+        return np.ones(3)
+    adr, nch = int(model.tex_adr[tex]), int(model.tex_nchannel[tex])
+    n = int(model.tex_width[tex]) * int(model.tex_height[tex]) * nch
+    texels = np.asarray(model.tex_data[adr : adr + n], dtype=np.float64).reshape(-1, nch)[:, :3]
+    return texels.mean(axis=0) / 255.0
+
+
+class RaycastCamera:
+    """Per-pixel ray-cast camera for one named MuJoCo camera; `render(data)` -> uint8 [H, W, 3].
+
+    After each `render` (or `cast`), `geom_ids` [H, W] int32 holds the hit geom per pixel (-1: miss) and
+    `depth` [H, W] the distance along each ray (inf: miss). `exclude_body_id` is the AUV's own body: its geoms
+    are never hit (mj_multiRay bodyexclude). `noise_std` (in 0..1 intensity) adds Gaussian sensor noise from
+    a numpy Generator seeded by `seed`; it is 0 (off, deterministic) by default.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        camera_name: str,
+        size: int | tuple[int, int],
+        fovy: float | None = None,
+        exclude_body_id: int = -1,
+        *,
+        attenuation=DEFAULT_ATTENUATION,
+        backscatter=DEFAULT_BACKSCATTER,
+        water_rgb=DEFAULT_WATER_RGB,
+        light_dir=None,
+        ambient: float = 0.35,
+        noise_std: float = 0.0,
+        seed: int | None = None,
+        max_distance: float = 1e3,
+        geomgroup=DEFAULT_GEOMGROUP,
+        flg_static: bool = True,
+    ):
+        self.model = model
+        self.cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera_name)
+        if self.cam_id < 0:
+            raise ConfigError(f"raycast camera: no camera named {camera_name!r} in the model")
+        h, w = (size, size) if np.isscalar(size) else size
+        self.height, self.width = int(h), int(w)
+        if self.height < 1 or self.width < 1:
+            raise ConfigError(f"raycast camera: size must be positive, got {size!r}")
+        self.fovy = float(model.cam_fovy[self.cam_id] if fovy is None else fovy)
+        if not 0.0 < self.fovy < 180.0:
+            raise ConfigError(f"env.camera.fovy must lie in (0, 180) degrees, got {self.fovy}")
+        self.exclude_body_id = int(exclude_body_id)
+        self.attenuation = _rgb(attenuation, "attenuation")
+        self.backscatter = _rgb(backscatter, "backscatter")
+        self.water_rgb = _rgb(water_rgb, "water_rgb")
+        self.ambient = float(ambient)
+        self.noise_std = float(noise_std)
+        if self.noise_std < 0 or not 0.0 <= self.ambient <= 1.0:
+            raise ConfigError("raycast camera: noise_std must be >= 0 and ambient in [0, 1]")
+        self.rng = np.random.default_rng(seed)
+        self.max_distance = float(max_distance)
+        self.geomgroup = np.asarray(geomgroup, dtype=np.uint8)
+        self.flg_static = bool(flg_static)
+        self._light_dir = None if light_dir is None else _unit(light_dir)
+        self._light_id = _first_directional_light(model)
+
+        n = self.height * self.width
+        self._dirs_cam = camera_ray_directions(self.height, self.width, self.fovy)
+        self._vec = np.empty((n, 3))
+        self._geomid = np.empty(n, dtype=np.int32)
+        self._dist = np.empty(n)
+        self._normal = np.empty((n, 3))
+        self.geom_ids = self._geomid.reshape(self.height, self.width)
+        self.depth = self._dist.reshape(self.height, self.width)
+        # Shading works channel-major ([3, n]: long inner loops) in float32, 0..255 units.
+        f32 = np.float32
+        self._colour = np.ascontiguousarray(255.0 * geom_colours(model).T, dtype=f32)  # [3, ngeom + 1]
+        self._neg_coef = -np.concatenate([self.attenuation, self.backscatter]).astype(f32)[:, None]
+        self._water255 = (255.0 * self.water_rgb).astype(f32)[:, None]
+        self._shade = np.empty(n)
+        self._shade32 = np.empty(n, dtype=f32)
+        self._dist32 = np.empty(n, dtype=f32)
+        self._expo = np.empty((6, n), dtype=f32)
+        self._rgb = np.empty((3, n), dtype=f32)
+        self._tmp = np.empty((3, n), dtype=f32)
+
+    def reseed(self, seed: int | None) -> None:
+        self.rng = np.random.default_rng(seed)
+
+    def cast(self, data: mujoco.MjData) -> np.ndarray:
+        """Cast the rays from the camera's current pose; returns `geom_ids` [H, W] (-1 where nothing is hit)."""
+        rot = data.cam_xmat[self.cam_id].reshape(3, 3)
+        np.matmul(self._dirs_cam, rot.T, out=self._vec)
+        mujoco.mj_multiRay(
+            self.model,
+            data,
+            data.cam_xpos[self.cam_id],
+            self._vec.reshape(-1),
+            self.geomgroup,
+            self.flg_static,
+            self.exclude_body_id,
+            self._geomid,
+            self._dist,
+            self._normal.reshape(-1),
+            self._geomid.size,
+            self.max_distance,
+        )
+        self._dist[self._geomid < 0] = np.inf
+        return self.geom_ids
+
+    def light_direction(self, data: mujoco.MjData) -> np.ndarray:
+        """World direction the light travels: the given one, else the model's first directional light."""
+        if self._light_dir is not None:
+            return self._light_dir
+        if self._light_id >= 0:
+            return _unit(data.light_xdir[self._light_id])
+        return np.array([0.0, 0.0, -1.0])
+
+    def render(self, data: mujoco.MjData) -> np.ndarray:
+        """Cast and shade; a new uint8 [H, W, 3] image."""
+        self.cast(data)
+        shade, rgb, expo, tmp = self._shade, self._rgb, self._expo, self._tmp
+        # Lambert: ambient + (1 - ambient) * max(0, n . -l); unit normals keep it <= 1
+        np.matmul(self._normal, -self.light_direction(data), out=shade)
+        np.maximum(shade, 0.0, out=shade)
+        shade *= 1.0 - self.ambient
+        shade += self.ambient
+        np.copyto(self._shade32, shade, casting="same_kind")
+        np.minimum(self._dist, _FAR, out=self._dist32)  # finite, so that 0 * d stays 0 in clear water
+        # exp(-c d) (rows 0-2) and exp(-b d) (rows 3-5)
+        np.multiply(self._neg_coef, self._dist32, out=expo)
+        np.exp(expo, out=expo)
+        np.take(self._colour, self._geomid, axis=1, out=rgb)  # a miss (-1) takes the last, black column
+        rgb *= self._shade32
+        rgb *= expo[:3]
+        # + water * (1 - exp(-b d)), and +0.5 to round on the uint8 cast
+        np.multiply(expo[3:], self._water255, out=tmp)
+        rgb -= tmp
+        rgb += self._water255 + 0.5
+        np.copyto(rgb, self._water255 + 0.5, where=self._geomid < 0)  # a miss is open water
+        if self.noise_std > 0.0:
+            rgb += self.rng.normal(0.0, 255.0 * self.noise_std, size=rgb.shape).astype(np.float32)
+            np.maximum(rgb, 0.0, out=rgb)
+        np.minimum(rgb, 255.0, out=rgb)
+        image = np.empty((self.height, self.width, 3), dtype=np.uint8)
+        np.copyto(image.reshape(-1, 3).T, rgb, casting="unsafe")
+        return image
+
+
+def _rgb(value, name: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float64).reshape(-1)
+    if arr.size == 1:
+        arr = np.repeat(arr, 3)
+    if arr.size != 3 or not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ConfigError(f"raycast camera: {name} must be one or three non-negative numbers, got {value!r}")
+    return arr
+
+
+def _unit(v) -> np.ndarray:
+    v = np.asarray(v, dtype=np.float64).reshape(3)
+    norm = np.linalg.norm(v)
+    if norm == 0:
+        raise ConfigError("raycast camera: light_dir must be a non-zero 3-vector")
+    return v / norm
+
+
+def _first_directional_light(model: mujoco.MjModel) -> int:
+    for i in range(model.nlight):
+        if int(model.light_type[i]) == int(mujoco.mjtLightType.mjLIGHT_DIRECTIONAL):
+            return i
+    return -1

@@ -1,0 +1,211 @@
+"""Ray-cast camera: agreement with MuJoCo's OpenGL renderer, own-body exclusion, water optics, noise."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from auv_torchrl.errors import ConfigError  # noqa: E402
+from auv_torchrl.sim.raycast import RaycastCamera, geom_colours  # noqa: E402
+from auv_torchrl.sim.raycast_bench import (  # noqa: E402
+    bench_camera,
+    demo_scene_xml,
+    opengl_renderer,
+    pipe_geom_ids,
+    random_poses,
+    tune_opengl,
+)
+
+
+def _body(model, name):
+    return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+
+
+def _geom(model, name):
+    return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
+
+
+def _set_pose(model, data, pos, quat):
+    data.mocap_pos[0], data.mocap_quat[0] = pos, quat
+    mujoco.mj_forward(model, data)
+
+
+def _opengl_geom_ids(renderer, data, camera):
+    renderer.update_scene(data, camera=camera)
+    seg = renderer.render()
+    ids = seg[..., 0].astype(np.int32)
+    ids[seg[..., 1] != int(mujoco.mjtObj.mjOBJ_GEOM)] = -1
+    return ids
+
+
+def _iou(a, b):
+    union = np.logical_or(a, b).sum()
+    return np.logical_and(a, b).sum() / union if union else 1.0
+
+
+@pytest.fixture(scope="module")
+def scene():
+    model = mujoco.MjModel.from_xml_string(demo_scene_xml())
+    return model, mujoco.MjData(model)
+
+
+@pytest.mark.parametrize("size", [32, 64, (24, 40)])
+def test_pipe_mask_matches_opengl_over_random_poses(size):
+    """What the ray-cast camera sees agrees with OpenGL segmentation: pipe IoU >= 0.8 at every pose."""
+    model = mujoco.MjModel.from_xml_string(demo_scene_xml())
+    data = mujoco.MjData(model)
+    h, w = (size, size) if isinstance(size, int) else size
+    tune_opengl(model, max(h, w))  # the tuned renderer the env uses: 8-slice capsules, no shadows
+    renderer = opengl_renderer(model, h, w)
+    renderer.enable_segmentation_rendering()
+    cam = RaycastCamera(model, "cam0", (h, w), exclude_body_id=_body(model, "auv0"))
+    pipe = pipe_geom_ids(model)
+    seen, ious, agree = 0, [], []
+    try:
+        for pos, quat in random_poses(np.random.default_rng(7), 40):
+            _set_pose(model, data, pos, quat)
+            gl = _opengl_geom_ids(renderer, data, "cam0")
+            ray = cam.cast(data).copy()
+            assert ray.shape == gl.shape == (h, w)
+            agree.append(np.mean((ray == gl) | (np.isin(ray, pipe) & np.isin(gl, pipe))))
+            gl_pipe, ray_pipe = np.isin(gl, pipe), np.isin(ray, pipe)
+            if gl_pipe.sum() < 0.01 * h * w:
+                continue
+            seen += 1
+            ious.append(_iou(gl_pipe, ray_pipe))
+    finally:
+        renderer.close()
+    assert seen >= 25, f"the pipe was in view at only {seen} of 40 poses"
+    assert min(ious) >= 0.8, f"pipe IoU per pose: {np.round(ious, 3)}"
+    # the rest of the scene (seabed, rocks, other AUVs, open water) agrees too
+    assert np.mean(agree) >= 0.97, np.round(agree, 3)
+
+
+def test_own_body_is_excluded(scene):
+    model = mujoco.MjModel.from_xml_string(demo_scene_xml(mount=True))
+    data = mujoco.MjData(model)
+    _set_pose(model, data, np.array([-20.0, 0.0, 3.0]), np.array([1.0, 0, 0, 0]))
+    mount = _geom(model, "mount0")
+    blind = RaycastCamera(model, "cam0", 32, exclude_body_id=-1).cast(data)
+    own = RaycastCamera(model, "cam0", 32, exclude_body_id=_body(model, "auv0")).cast(data)
+    assert (blind == mount).sum() > 20  # the mount is in view when nothing is excluded ...
+    assert not np.isin(own, [_geom(model, n) for n in ("mount0", "hull0", "fin0")]).any()  # ... and never hit
+    assert (own[blind == mount] == _geom(model, "seabed")).all()  # the camera sees past it
+
+
+def _flat_scene(rgba="0.2 0.6 0.8 1", light_dir="0 0 -1"):
+    xml = f"""<mujoco><worldbody><light directional="true" dir="{light_dir}"/>
+      <geom name="floor" type="plane" size="50 50 0.1" rgba="{rgba}"/>
+      <body name="auv" mocap="true" pos="0 0 3"><camera name="down" fovy="60"/></body></worldbody></mujoco>"""
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    return model, data
+
+
+def test_clear_water_shows_lit_geom_colour():
+    """No attenuation or backscatter, light along the normal: pixels are the geom's rgb (Lambert = 1)."""
+    model, data = _flat_scene()
+    cam = RaycastCamera(model, "down", 16, attenuation=0.0, backscatter=0.0, ambient=0.2)
+    img = cam.render(data)
+    expected = np.round(255 * model.geom_rgba[0, :3]).astype(np.uint8)
+    assert img.dtype == np.uint8 and img.shape == (16, 16, 3)
+    assert np.abs(img.astype(int) - expected).max() <= 1
+    # light at 60 deg from the normal: ambient + (1 - ambient) * cos(60 deg)
+    model, data = _flat_scene(light_dir=f"{np.sin(np.pi / 3)} 0 {-np.cos(np.pi / 3)}")
+    img = RaycastCamera(model, "down", 16, attenuation=0.0, backscatter=0.0, ambient=0.2).render(data)
+    expected = np.round(255 * model.geom_rgba[0, :3] * (0.2 + 0.8 * 0.5)).astype(np.uint8)
+    assert np.abs(img.astype(int) - expected).max() <= 1
+
+
+def test_attenuation_fades_red_first_and_far_pixels_turn_to_water():
+    model, data = _flat_scene(rgba="0.8 0.8 0.8 1")
+    water = np.array([0.05, 0.2, 0.3])
+    cam = RaycastCamera(model, "down", 8, attenuation=(0.5, 0.1, 0.08), backscatter=0.1, water_rgb=water)
+    means = []
+    for height in (1.0, 3.0, 8.0):
+        data.mocap_pos[0] = [0, 0, height]
+        mujoco.mj_forward(model, data)
+        means.append(cam.render(data).reshape(-1, 3).mean(axis=0))
+    red_over_blue = [m[0] / m[2] for m in means]
+    assert red_over_blue[0] > red_over_blue[1] > red_over_blue[2]
+    # the formula itself, at the centre ray (distance = height, Lambert = 1)
+    d = 8.0
+    centre = (0.8 * np.exp(-np.array([0.5, 0.1, 0.08]) * d) + water * (1 - np.exp(-0.1 * d))) * 255
+    assert (
+        np.abs(cam.render(data)[4, 4].astype(float) - centre).max() <= 3.0
+    )  # pixel centre is ~4 deg off axis
+    # a camera looking at open water (no hit) sees exactly the water colour
+    data.mocap_quat[0] = [0.0, 1.0, 0.0, 0.0]  # flipped: looking up
+    mujoco.mj_forward(model, data)
+    img = cam.render(data)
+    assert (cam.geom_ids == -1).all() and np.isinf(cam.depth).all()
+    assert (img == np.floor(255 * water + 0.5).astype(np.uint8)).all()
+
+
+def test_lambert_shading_follows_the_surface_normal():
+    """A sphere lit from +x and the camera's side: brightness follows the normal's angle to the light."""
+    xml = """<mujoco><worldbody><light directional="true" dir="-1 1 0"/>
+      <geom name="ball" type="sphere" size="1" rgba="0.9 0.9 0.9 1"/>
+      <body name="eye" pos="0 -5 0" xyaxes="1 0 0 0 0 1"><camera name="c" fovy="40"/></body></worldbody></mujoco>"""
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    cam = RaycastCamera(model, "c", 33, attenuation=0.0, backscatter=0.0, ambient=0.1)
+    img = cam.render(data).astype(int).sum(axis=2)
+    hit = cam.geom_ids == 0
+    cols = np.where(hit.any(axis=0))[0]
+    assert len(cols) > 10
+    assert (
+        img[16, cols.max()] > img[16, 16] > img[16, cols.min()]
+    )  # +x side brightest, -x side in ambient only
+
+
+def test_noise_is_seeded_and_off_by_default(scene):
+    model, data = scene
+    _set_pose(model, data, *random_poses(np.random.default_rng(1), 1)[0])
+    auv = _body(model, "auv0")
+    clean = RaycastCamera(model, "cam0", 32, exclude_body_id=auv)
+    a, b = clean.render(data), clean.render(data)
+    assert np.array_equal(a, b)
+    n1 = RaycastCamera(model, "cam0", 32, exclude_body_id=auv, noise_std=0.03, seed=5).render(data)
+    n2 = RaycastCamera(model, "cam0", 32, exclude_body_id=auv, noise_std=0.03, seed=5).render(data)
+    n3 = RaycastCamera(model, "cam0", 32, exclude_body_id=auv, noise_std=0.03, seed=6).render(data)
+    assert np.array_equal(n1, n2) and not np.array_equal(n1, n3)
+    diff = n1.astype(float) - a.astype(float)
+    assert 3.0 < diff.std() < 12.0  # ~0.03 * 255, a little less where the clip at 0 / 255 bites
+    assert abs(diff.mean()) < 1.5
+
+
+def test_colour_follows_mujoco_material_rule():
+    xml = """<mujoco><asset><material name="red" rgba="1 0 0 1"/></asset><worldbody>
+      <geom name="by_material" type="sphere" size="1" material="red"/>
+      <geom name="own_rgba" type="sphere" size="1" pos="3 0 0" material="red" rgba="0 1 0 1"/>
+      <geom name="plain" type="sphere" size="1" pos="6 0 0"/></worldbody></mujoco>"""
+    colours = geom_colours(mujoco.MjModel.from_xml_string(xml))
+    np.testing.assert_allclose(colours, [[1, 0, 0], [0, 1, 0], [0.5, 0.5, 0.5], [0, 0, 0]])
+
+
+def test_bad_settings_raise_config_error(scene):
+    model, _ = scene
+    with pytest.raises(ConfigError, match="no camera named 'nope'"):
+        RaycastCamera(model, "nope", 32)
+    with pytest.raises(ConfigError, match="fovy"):
+        RaycastCamera(model, "cam0", 32, fovy=180.0)
+    with pytest.raises(ConfigError, match="attenuation"):
+        RaycastCamera(model, "cam0", 32, attenuation=(0.1, -0.2, 0.1))
+
+
+def test_bench_camera_reports_both_backends():
+    tune_model = mujoco.MjModel.from_xml_string(demo_scene_xml())
+    tune_opengl(tune_model, 32)
+    assert tune_model.vis.global_.offwidth == 32 and tune_model.vis.quality.shadowsize == 0
+    res = bench_camera(size=16, images=4, n_poses=2)
+    assert res["images"] == 4 and res["size"] == 16
+    assert res["opengl_ms_per_image"] > 0 and res["raycast_ms_per_image"] > 0
+    assert res["speedup_raycast_vs_opengl"] == pytest.approx(
+        res["opengl_ms_per_image"] / res["raycast_ms_per_image"], rel=0.01
+    )

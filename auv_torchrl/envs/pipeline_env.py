@@ -1,0 +1,163 @@
+"""AUVPipelineEnv: the composer PipelineTask as a TorchRL multi-agent EnvBase (keys: docs/ARCHITECTURE.md)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+from tensordict import TensorDict
+from torchrl.data import Bounded, Categorical, Composite, OneHot, Unbounded
+from torchrl.envs import EnvBase
+
+from auv_torchrl.sim import episode_duration, make_composer_env, operating_box, validate_env_config
+
+INFO_FLOAT = ("vertical_error", "lateral_error", "progress", "path_heading", "distance_to_target")
+INFO_BOOL = ("success", "collision", "lost", "pipe_in_view")
+INFO_KEYS = INFO_BOOL + INFO_FLOAT
+
+
+class AUVPipelineEnv(EnvBase):
+    """N AUVs, one group "agents" with batch [N]; the env's own batch size is [].
+
+    Per-agent done/terminated/truncated live under "agents" (observation entries: the episode goes on until
+    every AUV is done; only the root done/terminated/truncated end it). A done AUV stays put; its rows have
+    ("agents", "alive") False from the next observation on and reward 0."""
+
+    batch_locked = True
+
+    def __init__(self, env_cfg, current_cfg, seed: int | None = None, device="cpu"):
+        validate_env_config(env_cfg, current_cfg)
+        from auv_torchrl.ocean import make_current_field
+
+        super().__init__(device=device, batch_size=torch.Size([]))
+        self.env_cfg = env_cfg
+        self.n_agents = n = int(env_cfg.n_agents)
+        field = make_current_field(
+            current_cfg, box=operating_box(env_cfg), duration_s=episode_duration(env_cfg)
+        )
+        self.field = field
+        self._env = make_composer_env(env_cfg, field, seed=seed)
+        self.task = self._env.task
+        size = int(env_cfg.camera.size)
+        obs = Composite(
+            pixels=Bounded(0, 255, shape=(n, 3, size, size), dtype=torch.uint8, device=device),
+            current=Unbounded(shape=(n, 3), dtype=torch.float32, device=device),
+            position=Unbounded(shape=(n, 3), dtype=torch.float32, device=device),
+            pose=Unbounded(shape=(n, 3), dtype=torch.float32, device=device),
+            shape=(n,),
+        )
+        info = Composite(
+            {k: Categorical(2, shape=(n, 1), dtype=torch.bool, device=device) for k in INFO_BOOL}
+            | {k: Unbounded(shape=(n, 1), dtype=torch.float32, device=device) for k in INFO_FLOAT},
+            shape=(n,),
+        )
+        flag = Categorical(2, shape=(n, 1), dtype=torch.bool, device=device)
+        self.observation_spec = Composite(
+            agents=Composite(
+                observation=obs,
+                info=info,
+                alive=flag.clone(),
+                done=flag.clone(),
+                terminated=flag.clone(),
+                truncated=flag.clone(),
+                shape=(n,),
+            ),
+        )
+        self.action_spec = Composite(
+            agents=Composite(action=OneHot(6, shape=(n, 6), dtype=torch.int64, device=device), shape=(n,))
+        )
+        self.reward_spec = Composite(
+            agents=Composite(reward=Unbounded(shape=(n, 1), dtype=torch.float32, device=device), shape=(n,))
+        )
+        root_flag = Categorical(2, shape=(1,), dtype=torch.bool, device=device)
+        self.done_spec = Composite(
+            done=root_flag.clone(), terminated=root_flag.clone(), truncated=root_flag.clone()
+        )
+        self._ts = None
+
+    # ---- EnvBase ---------------------------------------------------------------------------------
+    def _set_seed(self, seed: int | None):
+        self._env._random_state = np.random.RandomState(seed)
+        return seed
+
+    def _reset(self, tensordict=None, **kwargs):
+        self._ts = self._env.reset()
+        return self._pack(self._ts, reset=True)
+
+    def _step(self, tensordict):
+        act = tensordict.get(("agents", "action"))
+        action = act.argmax(-1).cpu().numpy() if act.shape[-1] == 6 and act.ndim == 2 else act.cpu().numpy()
+        self._ts = self._env.step(action)
+        return self._pack(self._ts, reset=False)
+
+    def _pack(self, ts, reset: bool) -> TensorDict:
+        n = self.n_agents
+        st = self.task.status()
+        o = ts.observation
+        pix = torch.from_numpy(np.ascontiguousarray(o["pixels"].transpose(0, 3, 1, 2)))
+        observation = TensorDict(
+            {
+                "pixels": pix,
+                "current": torch.from_numpy(o["current"].astype(np.float32)),
+                "position": torch.from_numpy(o["position"].astype(np.float32)),
+                "pose": torch.from_numpy(o["pose"].astype(np.float32)),
+            },
+            batch_size=(n,),
+        )
+        info = TensorDict(
+            {k: torch.from_numpy(np.asarray(st[k]).reshape(n, 1)) for k in INFO_BOOL}
+            | {k: torch.from_numpy(st[k].astype(np.float32).reshape(n, 1)) for k in INFO_FLOAT},
+            batch_size=(n,),
+        )
+        term = st["terminated"].reshape(n, 1)
+        trunc = st["truncated"].reshape(n, 1)
+        done = term | trunc
+        if reset:
+            alive = np.ones((n, 1), bool)
+        else:
+            alive = ~done
+        agents = TensorDict(
+            {
+                "observation": observation,
+                "info": info,
+                "alive": torch.from_numpy(alive),
+                "done": torch.from_numpy(done),
+                "terminated": torch.from_numpy(term.copy()),
+                "truncated": torch.from_numpy(trunc.copy()),
+            },
+            batch_size=(n,),
+        )
+        out = TensorDict({"agents": agents}, batch_size=())
+        if not reset:
+            agents.set("reward", torch.from_numpy(np.asarray(ts.reward, dtype=np.float32).reshape(n, 1)))
+        all_done = bool(done.all())
+        out.set("done", torch.tensor([all_done]))
+        out.set("terminated", torch.tensor([all_done and not bool(trunc.any())]))
+        out.set("truncated", torch.tensor([all_done and bool(trunc.any())]))
+        return out
+
+    # ---- extras ----------------------------------------------------------------------------------
+    def status(self) -> dict[str, np.ndarray]:
+        return self.task.status()
+
+    @property
+    def route(self):
+        """The current episode's pipeline route (auv_torchrl.sim.route.Route): privileged information."""
+        return self.task.route
+
+    def render_overview(self, height: int = 240, width: int = 320) -> np.ndarray:
+        """A chase view of the formation (fog off), uint8 [H, W, 3], for report videos."""
+        physics = self._env.physics
+        pos = self.task._obs.get("position") if self.task._obs else None
+        if pos is None:
+            pos = np.zeros((self.n_agents, 3))
+        st = self.task.status()
+        heading = float(np.mean(st.get("path_heading", np.zeros(1))))
+        return self.task._cams.render_overview(physics, height, width, pos.mean(0), math.degrees(heading))
+
+    def close(self, *, raise_if_closed: bool = True):
+        if getattr(self, "_env", None) is not None and self.task._cams is not None:
+            self.task._cams.close()
+            self.task._cams = None
+        return super().close(raise_if_closed=raise_if_closed)

@@ -1,0 +1,105 @@
+"""The AUVs' cameras: OpenGL off-screen (EGL) or the ray-cast backend, and the geometric pipe-in-view test.
+
+OpenGL settings that keep a 64x64 render at a few ms on Mesa: shadows and reflections off, no multisampling,
+low geometry quality (model), and an off-screen buffer the size of the camera image.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+_FLAGS_OFF = (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION)
+
+
+def _scene_flags(scene, fog: bool) -> None:
+    for f in _FLAGS_OFF:
+        scene.flags[f] = 0
+    scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = 1 if fog else 0
+    scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = 1
+
+
+class CameraSet:
+    """One camera per AUV. `render(physics, out [N, H, W, 3], which [N] bool)` fills the selected rows."""
+
+    def __init__(self, physics, cam_cfg, names, cam_ids, body_ids):
+        self.size = int(cam_cfg.size)
+        self.backend = cam_cfg.backend
+        self.names = list(names)
+        self.cam_ids = np.asarray(cam_ids)
+        self.tan_half = math.tan(math.radians(cam_cfg.fovy) / 2)
+        self.view_range = float(cam_cfg.view_range)
+        model = physics.model.ptr
+        if self.backend == "raycast":
+            from auv_torchrl.sim.raycast import RaycastCamera  # lazy: another engineer's module
+
+            self._cams = [
+                RaycastCamera(model, n, self.size, cam_cfg.fovy, int(b))
+                for n, b in zip(names, body_ids, strict=True)
+            ]
+            self._renderer = None
+        else:
+            self._cams = None
+            self._renderer = mujoco.Renderer(model, self.size, self.size)
+            self._opt = mujoco.MjvOption()
+        self._overview = None
+
+    def render(self, physics, out: np.ndarray, which: np.ndarray) -> None:
+        data = physics.data.ptr
+        for i in np.flatnonzero(which):
+            if self._cams is not None:
+                out[i] = self._cams[i].render(data)
+            else:
+                r = self._renderer
+                r.update_scene(data, camera=int(self.cam_ids[i]), scene_option=self._opt)
+                _scene_flags(r.scene, fog=True)
+                r.render(out=out[i])
+
+    def pipe_in_view(self, physics, route, z_axis: float) -> np.ndarray:
+        """True where some centreline point (every 1 m, at the pipe's axis height + radius) lies inside the
+        camera's view frustum and within view_range: geometry only, no occlusion test."""
+        data = physics.data.ptr
+        pts = route.points[::2]
+        p3 = np.column_stack([pts, np.full(len(pts), z_axis + 0.0)])
+        cpos = data.cam_xpos[self.cam_ids]  # [N, 3]
+        cmat = data.cam_xmat[self.cam_ids].reshape(-1, 3, 3)  # columns: right, up, backward
+        rel = p3[None] - cpos[:, None]  # [N, P, 3]
+        loc = np.einsum("npj,nji->npi", rel, cmat)
+        depth = -loc[..., 2]
+        lim = depth * self.tan_half
+        inside = (depth > 0) & (np.abs(loc[..., 0]) <= lim) & (np.abs(loc[..., 1]) <= lim)
+        inside &= np.einsum("npi,npi->np", rel, rel) <= self.view_range**2
+        return inside.any(axis=1)
+
+    def render_overview(self, physics, height: int, width: int, lookat, azimuth_deg: float) -> np.ndarray:
+        """A chase view of the formation, fog off, for videos (uint8 [H, W, 3])."""
+        model = physics.model.ptr
+        if self._overview is None or self._overview[1] != (height, width):
+            if self._overview is not None:
+                self._overview[0].close()
+            g = model.vis.global_
+            old = (g.offwidth, g.offheight)
+            g.offwidth, g.offheight = max(width, old[0]), max(height, old[1])
+            try:
+                self._overview = (mujoco.Renderer(model, height, width), (height, width))
+            finally:
+                g.offwidth, g.offheight = old
+        r = self._overview[0]
+        cam = mujoco.MjvCamera()
+        cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+        cam.lookat[:] = lookat
+        cam.distance = 18.0
+        cam.azimuth = azimuth_deg
+        cam.elevation = -35.0
+        r.update_scene(physics.data.ptr, camera=cam)
+        _scene_flags(r.scene, fog=False)
+        return r.render().copy()
+
+    def close(self) -> None:
+        for item in (self._renderer, self._overview[0] if self._overview else None):
+            if item is not None:
+                item.close()
+        self._renderer = None
+        self._overview = None

@@ -1,0 +1,49 @@
+"""Reward presets (`env.reward`), per AUV. The letter's terms: r_d = -0.1 |d - d_TH| (vertical distance to the
+pipe vs the standoff), r_t = -0.01 d_2 (distance to the target), r_c = -1 on collision.
+
+- `paper_literal`: clip(r_d + r_t + r_c, 0, 1). Every term is <= 0, so this is 0 at every step.
+- `shaped` (default): phi = clip(r_d + r_t, -1, 1) used as a potential,
+      r = (phi' - phi) + w_progress * (progress' - progress) + w_success [success] + (r_c + w_lost) [crash/lost]
+  The potential and progress parts telescope over an episode (their sum is bounded by 1 + w_progress
+  whatever the length), so neither stalling nor crashing early pays: only progress, success and not being
+  lost change the return. See docs/SIM.md.
+A done AUV gets 0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def letter_terms(vertical_error: np.ndarray, distance_to_target: np.ndarray, collision: np.ndarray):
+    r_d = -0.1 * np.abs(vertical_error)
+    r_t = -0.01 * distance_to_target
+    r_c = -1.0 * collision.astype(np.float64)
+    return r_d, r_t, r_c
+
+
+class RewardFn:
+    def __init__(self, cfg):
+        self.preset = cfg.reward
+        w = cfg.reward_weights
+        self.w_progress, self.w_success, self.w_lost = float(w.progress), float(w.success), float(w.lost)
+
+    def __call__(self, status, prev, live, first) -> np.ndarray:
+        r_d, r_t, r_c = letter_terms(
+            status["vertical_error"], status["distance_to_target"], status["collision"]
+        )
+        if first or not prev:
+            return np.zeros_like(r_d)
+        if self.preset == "paper_literal":
+            r = np.clip(r_d + r_t + r_c, 0.0, 1.0)
+        else:
+            pd, pt, _ = letter_terms(prev["vertical_error"], prev["distance_to_target"], prev["collision"])
+            phi = np.clip(r_d + r_t, -1.0, 1.0)
+            phi_prev = np.clip(pd + pt, -1.0, 1.0)
+            r = (phi - phi_prev) + self.w_progress * (status["progress"] - prev["progress"])
+            r = (
+                r
+                + self.w_success * status["success"]
+                + (r_c + self.w_lost * (status["collision"] | status["lost"]))
+            )
+        return np.where(live, r, 0.0)

@@ -1,0 +1,307 @@
+"""PipelineTask: N AUVs follow a seabed pipeline in a current field (dm_control composer).
+
+Definitions (docs/SIM.md): for AUV i with lateral offset o_i (+ left of the pipe, looking along the route),
+- lateral_error = signed horizontal distance from the pipe centreline (+ left) minus o_i: + left of its track;
+- vertical_error = (z - pipe top) - standoff: + above the standoff; vertical distance = z - pipe top;
+- progress = arc length of the closest centreline point / route length, clipped to [0, 1];
+- path_heading = route tangent direction at that point (rad, from east, counter-clockwise);
+- target = route end + o_i * left normal there, standoff above the pipe top.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from dm_control import composer
+from dm_control.composer.observation import observable
+from dm_env import specs
+
+from auv_torchrl.sim.entities import AUV, Pipeline, Seabed
+from auv_torchrl.sim.hydro import Hydrodynamics
+from auv_torchrl.sim.render import CameraSet
+from auv_torchrl.sim.reward import RewardFn
+from auv_torchrl.sim.route import make_route
+
+STATUS_KEYS = (
+    "terminated",
+    "truncated",
+    "success",
+    "collision",
+    "lost",
+    "vertical_error",
+    "lateral_error",
+    "progress",
+    "pipe_in_view",
+    "path_heading",
+    "alive",
+    "distance_to_target",
+)
+
+
+def _euler(R: np.ndarray) -> np.ndarray:
+    """(roll, pitch, yaw) [N, 3], z-y-x convention, from world-from-body rotations R [N, 3, 3]."""
+    roll = np.arctan2(R[:, 2, 1], R[:, 2, 2])
+    pitch = -np.arcsin(np.clip(R[:, 2, 0], -1.0, 1.0))
+    yaw = np.arctan2(R[:, 1, 0], R[:, 0, 0])
+    return np.stack([roll, pitch, yaw], -1)
+
+
+class PipelineTask(composer.Task):
+    def __init__(self, cfg, field):
+        self.cfg = cfg
+        self.field = field
+        self.n = int(cfg.n_agents)
+        self.offsets = np.asarray(cfg.offsets, dtype=np.float64)
+        self.size = int(cfg.camera.size)
+        pcfg = cfg.pipeline
+        n_seg = int(math.ceil(pcfg.length / pcfg.segment_length))
+        self.pipe_top = float(pcfg.diameter)
+        self._arena = Seabed(
+            size=max(200.0, 2.5 * pcfg.length),
+            fog_start=cfg.camera.fog_start,
+            fog_end=cfg.camera.fog_end,
+            offscreen=(self.size, self.size),
+        )
+        self.pipeline = Pipeline(n_seg, pcfg.segment_length, pcfg.diameter)
+        self._arena.attach(self.pipeline)
+        self.auvs = []
+        for i in range(self.n):
+            auv = AUV(
+                length=cfg.auv.length,
+                diameter=cfg.auv.diameter,
+                mass=cfg.auv.mass,
+                fovy=cfg.camera.fovy,
+                pitch_deg=cfg.camera.pitch_deg,
+                name=f"auv_{i}",
+            )
+            self._arena.add_free_entity(auv)
+            self.auvs.append(auv)
+        self.camera_names = [f"auv_{i}/cam" for i in range(self.n)]
+        self.hydro = Hydrodynamics(cfg.auv)
+        self.reward_fn = RewardFn(cfg)
+        self.set_timesteps(control_timestep=cfg.control_dt, physics_timestep=cfg.physics_dt)
+        self._n_sub = int(round(cfg.control_dt / cfg.physics_dt))
+        self.route = None
+        self._route_fixed = None
+        if pcfg.route_seed is not None:
+            self._route_fixed = self._make_route(np.random.default_rng(int(pcfg.route_seed)))
+        self._cams = None
+        self._bound = None
+        self._obs = {}
+        self._status = {}
+        self._task_observables = {}
+        for key in ("pixels", "current", "position", "pose"):
+            obs = observable.Generic(lambda physics, k=key: self._observation(physics, k))
+            obs.enabled = True
+            obs.update_interval = self._n_sub
+            self._task_observables[key] = obs
+
+    # ---- composer API ----------------------------------------------------------------------------
+    @property
+    def root_entity(self):
+        return self._arena
+
+    @property
+    def task_observables(self):
+        return self._task_observables
+
+    def action_spec(self, physics):
+        return specs.BoundedArray((self.n,), np.int64, 0, 5, name="action")
+
+    def get_reward_spec(self):
+        return specs.Array((self.n,), np.float64, name="reward")
+
+    def get_discount_spec(self):
+        return specs.BoundedArray((), np.float64, 0.0, 1.0, name="discount")
+
+    def _make_route(self, rng):
+        p = self.cfg.pipeline
+        return make_route(p.length, p.n_bends, p.min_bend_deg, p.max_bend_deg, p.bend_radius, rng)
+
+    def _cache(self, physics):
+        """Raw index arrays into MjData for the hot loop (rebuilt if the physics was recompiled)."""
+        if self._bound is not None and self._bound[0] is physics.data.ptr:
+            return
+        model = physics.model
+        body_ids = np.array([physics.bind(a.body).element_id for a in self.auvs])
+        jnt = [int(model.body_jntadr[model.body_parentid[b]]) for b in body_ids]
+        qadr = np.array([model.jnt_qposadr[j] for j in jnt])
+        vadr = np.array([model.jnt_dofadr[j] for j in jnt])
+        geom_owner = np.full(model.ngeom, -1, dtype=np.int64)
+        for i, a in enumerate(self.auvs):
+            geom_owner[physics.bind(a.hull).element_id] = i
+        self._bound = (
+            physics.data.ptr,
+            body_ids,
+            qadr[:, None] + np.arange(7),
+            vadr[:, None] + np.arange(6),
+            geom_owner,
+        )
+        cam_ids = np.array([physics.model.name2id(name, "camera") for name in self.camera_names])
+        if self._cams is not None:
+            self._cams.close()
+        self._cams = CameraSet(physics, self.cfg.camera, self.camera_names, cam_ids, body_ids)
+
+    def initialize_episode(self, physics, random_state):
+        self._cache(physics)
+        rng = np.random.default_rng(random_state.randint(2**31 - 1, size=4))
+        self.route = self._route_fixed if self._route_fixed is not None else self._make_route(rng)
+        self.pipeline.place(physics, self.route)
+        a = self.cfg.auv
+        _, body_ids, qidx, vidx, _ = self._bound
+        data = physics.data.ptr
+        h0 = float(self.route.heading_at(0.0))
+        z0 = self.pipe_top + self.cfg.standoff
+        start = np.array([self.route.offset_point(0.0, o) for o in self.offsets])
+        jit = rng.uniform(-a.start_jitter, a.start_jitter, size=(self.n, 3))
+        yaw = h0 + np.radians(rng.uniform(-a.start_yaw_jitter_deg, a.start_yaw_jitter_deg, size=self.n))
+        qpos = np.zeros((self.n, 7))
+        qpos[:, :2] = start + jit[:, :2]
+        qpos[:, 2] = z0 + jit[:, 2]
+        qpos[:, 3] = np.cos(yaw / 2)
+        qpos[:, 6] = np.sin(yaw / 2)
+        data.qpos[qidx] = qpos
+        data.qvel[vidx] = 0.0
+        data.xfrc_applied[:] = 0.0
+        end = self.route.length
+        self.targets = np.array([[*self.route.offset_point(end, o), z0] for o in self.offsets])
+        self.field.start_episode(np.random.default_rng(rng.integers(2**63)))
+        self.done = np.zeros(self.n, dtype=bool)
+        self.frozen = qpos.copy()
+        self.collided = np.zeros(self.n, dtype=bool)
+        self.step_count = 0
+        self.action = np.full(self.n, -1, dtype=np.int64)
+        self._obs = {}
+        self._obs_time = None
+        self._pixels = np.zeros((self.n, self.size, self.size, 3), dtype=np.uint8)
+        self._status = {}
+        self._init_status = True
+
+    def before_step(self, physics, action, random_state):
+        act = np.asarray(action, dtype=np.int64).reshape(self.n)
+        if np.any((act < 0) | (act > 5)):
+            raise ValueError(f"actions must be integers in 0..5 (see auv_torchrl.sim.ACTIONS), got {act}")
+        self.action = act
+        self.alive_before = ~self.done
+
+    def before_substep(self, physics, action, random_state):
+        _, body_ids, qidx, vidx, _ = self._bound
+        data = physics.data.ptr
+        qpos = data.qpos[qidx]
+        qvel = data.qvel[vidx]
+        R = data.xmat[body_ids].reshape(self.n, 3, 3)
+        cur = self.field.velocity(float(data.time), qpos[:, :3])
+        wr = self.hydro.wrench(R, qvel[:, :3], qvel[:, 3:], cur, self.action)
+        if self.done.any():
+            d = self.done
+            wr[d] = 0.0
+            qpos[d] = self.frozen[d]
+            data.qpos[qidx[d]] = self.frozen[d]
+            data.qvel[vidx[d]] = 0.0
+        data.xfrc_applied[body_ids] = wr
+
+    def after_substep(self, physics, random_state):
+        data = physics.data.ptr
+        if data.ncon:
+            owner = self._bound[4]
+            g = data.contact.geom[: data.ncon]
+            hit = owner[g[owner[g].max(1) >= 0].ravel()]
+            hit = hit[hit >= 0]
+            self.collided[hit] = True
+
+    def after_step(self, physics, random_state):
+        self.step_count += 1
+        self._update_status(physics)
+
+    def _kinematics(self, physics):
+        _, body_ids, qidx, _, _ = self._bound
+        data = physics.data.ptr
+        pos = data.qpos[qidx][:, :3].copy()
+        R = data.xmat[body_ids].reshape(self.n, 3, 3)
+        return pos, R
+
+    def _update_status(self, physics, first=False):
+        pos, R = self._kinematics(physics)
+        data = physics.data.ptr
+        t = self.cfg.thresholds
+        s, lat, heading = self.route.project(pos[:, :2])
+        progress = np.clip(s / self.route.length, 0.0, 1.0)
+        vertical = pos[:, 2] - self.pipe_top
+        vert_err = vertical - self.cfg.standoff
+        lat_err = lat - self.offsets
+        dist = np.linalg.norm(pos - self.targets, axis=1)
+        live = ~self.done
+        collision = self.collided & live if not first else np.zeros(self.n, bool)
+        success = (dist < t.success_radius) & live & ~collision
+        lost = (np.abs(lat_err) > t.max_lateral) | (vertical < t.min_vertical) | (vertical > t.max_vertical)
+        lost &= live & ~collision & ~success
+        terminated = success | collision | lost
+        timeout = self.step_count >= self.cfg.max_steps
+        truncated = live & ~terminated & timeout
+        prev = self._status
+        status = {
+            "terminated": terminated | (prev.get("terminated", False) & ~live),
+            "truncated": truncated | (prev.get("truncated", False) & ~live),
+            "success": success | (prev.get("success", False) & ~live),
+            "collision": collision | (prev.get("collision", False) & ~live),
+            "lost": lost | (prev.get("lost", False) & ~live),
+            "alive": live.copy(),
+        }
+        # a done AUV keeps the values it had when it stopped
+        for key, val in (
+            ("vertical_error", vert_err),
+            ("lateral_error", lat_err),
+            ("progress", progress),
+            ("path_heading", heading),
+            ("distance_to_target", dist),
+        ):
+            status[key] = np.where(live, val, prev[key]) if key in prev else val
+        cur = self.field.velocity(float(data.time), pos)
+        pose = _euler(R)
+        if prev:
+            cur = np.where(live[:, None], cur, self._obs["current"])
+            pose = np.where(live[:, None], pose, self._obs["pose"])
+            pos = np.where(live[:, None], pos, self._obs["position"])
+        in_view = self._cams.pipe_in_view(
+            physics, self.route, self.pipe_top - 0.5 * self.cfg.pipeline.diameter
+        )
+        status["pipe_in_view"] = np.where(live, in_view, prev["pipe_in_view"]) if prev else in_view
+        self.reward = self.reward_fn(status, prev, live, first)
+        self._status = status
+        self._obs = {"current": cur, "position": pos, "pose": pose}
+        self._render_live = live.copy()
+        self._pixels_fresh = False
+        self.done = self.done | terminated | truncated
+        stopped = self.done & live
+        if stopped.any():
+            self.frozen[stopped] = data.qpos[self._bound[2][stopped]]
+
+    def _observation(self, physics, key):
+        if self.route is None:  # spec probe before the first episode
+            return (
+                np.zeros((self.n, self.size, self.size, 3), np.uint8)
+                if key == "pixels"
+                else np.zeros((self.n, 3))
+            )
+        if not self._status:
+            self._update_status(physics, first=True)
+        if key == "pixels":
+            if not self._pixels_fresh:
+                self._cams.render(physics, self._pixels, self._render_live)
+                self._pixels_fresh = True
+            return self._pixels
+        return self._obs[key]
+
+    def get_reward(self, physics):
+        return self.reward
+
+    def get_discount(self, physics):
+        return 0.0 if bool(self._status["terminated"].all()) else 1.0
+
+    def should_terminate_episode(self, physics):
+        return bool(self.done.all())
+
+    def status(self) -> dict[str, np.ndarray]:
+        """Per-AUV arrays [N] of the last step (or of the reset): see STATUS_KEYS and docs/SIM.md."""
+        return {k: np.array(v, copy=True) for k, v in self._status.items()}

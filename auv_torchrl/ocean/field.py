@@ -126,9 +126,7 @@ class CurrentField:
         """(u east, v north, w up) in m/s at sim time t for points [N, 3] (float64, a new array).
 
         The turbulence only moves forward in time: a query earlier than the last one sees its state."""
-        out = self._native(t, points)
-        if self.scale != 1.0:
-            out *= self.scale
+        out = self._scaled(t, points)
         if self._ou is not None:
             if t > self._t_last:
                 self._ou.step(t - self._t_last)
@@ -138,6 +136,12 @@ class CurrentField:
 
     def _native(self, t: float, points: np.ndarray) -> np.ndarray:
         raise NotImplementedError
+
+    def _scaled(self, t: float, points: np.ndarray) -> np.ndarray:
+        out = self._native(t, points)
+        if self.scale != 1.0:
+            out *= self.scale
+        return out
 
     def strength(self) -> float:
         """Mean horizontal speed of the deterministic part (times `scale`) over the box and the window,

@@ -1,0 +1,299 @@
+"""kind=roms: a ROMS-backed current field, resampled per episode onto a local regular grid for speed.
+
+Mapping (docs/OCEAN.md): a sim point (x, y, z) is the ROMS point anchor + spatial_scale * (x, y) metres
+(east, north), at height z above the local seabed (depth_reference=local) or at depth h(anchor) - z
+(depth_reference=anchor); sim time t is ROMS time t0 + time_scale * t.
+
+At start_episode the field samples the ROMS data (RomsData.sample_index: destaggered, rotated, z-interpolated
+with the bottom rule) on a grid of nodes covering the box plus a margin - regular in x and y, and regular in
+ln(z / z0) so the log-law bottom layer is resolved - at every ROMS snapshot inside the window plus its two
+ends. A query is then one 4-D (time, z, y, x) linear interpolation in numpy; outside the node grid the
+point is clamped to it (the box is the operating region the simulator declared).
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from typing import Any
+
+import numpy as np
+
+from auv_torchrl.errors import ConfigError, OceanDataError, OutOfDomainError
+from auv_torchrl.ocean.field import Box, CurrentField
+from auv_torchrl.ocean.grid import LocalProjection
+from auv_torchrl.ocean.reader import RomsData
+
+NXY, NZ = 17, 16  # nodes per horizontal axis / vertical
+MARGIN = 0.1  # of the box span, on each side
+
+
+def _get(cfg, key, default=None):
+    if isinstance(cfg, dict):
+        return cfg.get(key, default)
+    return getattr(cfg, key, default)
+
+
+class RomsCurrent(CurrentField):
+    kind = "roms"
+
+    @classmethod
+    def from_config(cls, cfg: Any, box: Box, duration_s: float, **common) -> RomsCurrent:
+        from auv_torchrl.ocean.make import DEFAULT_ROMS_FILE
+
+        path = _get(cfg, "path")
+        paths = (
+            [DEFAULT_ROMS_FILE] if path in (None, "") else ([path] if isinstance(path, str) else list(path))
+        )
+        for key, allowed in (
+            ("time_outside", ("error", "clamp", "periodic")),
+            ("space_outside", ("error", "clamp")),
+            ("bottom", ("log", "constant")),
+            ("depth_reference", ("local", "anchor")),
+        ):
+            if _get(cfg, key, allowed[0]) not in allowed:
+                raise ConfigError(f"current.{key} must be one of {allowed}, got {_get(cfg, key)!r}")
+        data = RomsData(
+            paths,
+            time_outside=_get(cfg, "time_outside", "error"),
+            bottom=_get(cfg, "bottom", "log"),
+            z0=float(_get(cfg, "z0", 0.01)),
+            space_outside=_get(cfg, "space_outside", "error"),
+        )
+        return cls(
+            data,
+            box,
+            duration_s,
+            anchor=(float(_get(cfg, "anchor_lon", 119.25)), float(_get(cfg, "anchor_lat", 21.5))),
+            spatial_scale=float(_get(cfg, "spatial_scale", 100.0)),
+            time_scale=float(_get(cfg, "time_scale", 60.0)),
+            start_time=_get(cfg, "start_time"),
+            depth_reference=_get(cfg, "depth_reference", "local"),
+            **common,
+        )
+
+    def __init__(
+        self,
+        data: RomsData,
+        box: Box,
+        duration_s: float,
+        anchor=(119.25, 21.5),
+        spatial_scale=100.0,
+        time_scale=60.0,
+        start_time=None,
+        depth_reference="local",
+        **common,
+    ):
+        super().__init__(box, duration_s, **common)
+        if spatial_scale <= 0 or time_scale <= 0:
+            raise ConfigError(
+                f"current.spatial_scale and time_scale must be > 0, got {spatial_scale}, {time_scale}"
+            )
+        self.data, self.spatial_scale, self.time_scale = data, float(spatial_scale), float(time_scale)
+        self.depth_reference = depth_reference
+        self.start_time = None if start_time is None else float(start_time)
+        self.window_s = self.time_scale * self.duration_s
+        t0, t1 = data.span
+        if data.time_outside == "error":
+            if self.window_s > t1 - t0:
+                raise ConfigError(
+                    f"{data.name}: an episode spans {self.window_s:.0f} s of ROMS time (time_scale {time_scale} x "
+                    f"duration {duration_s} s) but the data span only {t1 - t0:.0f} s; lower current.time_scale "
+                    "or set current.time_outside=periodic"
+                )
+            if self.start_time is not None and not (t0 <= self.start_time <= t1 - self.window_s):
+                raise ConfigError(
+                    f"{data.name}: current.start_time {self.start_time} s leaves the episode outside the data span "
+                    f"[{t0}, {t1}] s"
+                )
+        try:
+            fi, fj = data.locate(anchor[0], anchor[1])
+        except OutOfDomainError as e:
+            raise ConfigError(f"current.anchor_lon/anchor_lat: {e}") from None
+        self.anchor = anchor
+        self._proj = LocalProjection(*anchor)
+        self.h_anchor = float(_h_at(data, fi, fj)[0])
+        self._build_nodes()
+        self.t0 = t0 if self.start_time is None else self.start_time
+
+    # ---- resampling --------------------------------------------------------------------------------
+    def _build_nodes(self):
+        (x0, x1), (y0, y1), (_, z1) = self.box
+        mx, my = MARGIN * (x1 - x0) + 1.0, MARGIN * (y1 - y0) + 1.0
+        self._xs = np.linspace(x0 - mx, x1 + mx, NXY)
+        self._ys = np.linspace(y0 - my, y1 + my, NXY)
+        z0 = self.data.z0
+        ztop = max(z1 * (1 + MARGIN) + 1.0, 10 * z0)
+        self._lz = np.linspace(0.0, math.log(ztop / z0), NZ)  # ln(z / z0) at the nodes
+        self._zs = z0 * np.exp(self._lz)
+        lon, lat = self._proj.to_lonlat(
+            self._xs[None, :] * self.spatial_scale, self._ys[:, None] * self.spatial_scale
+        )
+        lon, lat = np.broadcast_to(lon, (NXY, NXY)).ravel(), np.broadcast_to(lat, (NXY, NXY)).ravel()
+        try:
+            fi, fj = self.data.locate(lon, lat, strict_land=False)
+        except OutOfDomainError as e:
+            raise ConfigError(
+                f"the operating box mapped with spatial_scale {self.spatial_scale} leaves the ROMS grid: {e}"
+            ) from None
+        self._fi = np.tile(fi, NZ)  # node order: z slowest, then y, then x
+        self._fj = np.tile(fj, NZ)
+        if self.depth_reference == "local":
+            self._hab = np.repeat(self._zs, NXY * NXY)
+        else:
+            self._hab = _h_at(self.data, self._fi, self._fj) - self.h_anchor + np.repeat(self._zs, NXY * NXY)
+        self._ox, self._oy = self._xs[0], self._ys[0]
+        self._ix, self._iy = (
+            (NXY - 1) / (self._xs[-1] - self._xs[0]),
+            (NXY - 1) / (self._ys[-1] - self._ys[0]),
+        )
+        self._iz = (NZ - 1) / self._lz[-1]
+        self._lnz0 = math.log(z0)
+        self._z0 = z0
+        self._max = np.array([NXY - 1, NXY - 1, NZ - 1], dtype=np.float64)
+        self._strides = np.array([1, NXY, NXY * NXY], dtype=np.intp)
+        corners = np.array([[i & 1, (i >> 1) & 1, (i >> 2) & 1] for i in range(8)])
+        self._bits = corners.astype(bool)
+        self._off = corners @ self._strides
+
+    def _draw_episode(self, rng: np.random.Generator) -> None:
+        lo, hi = self.data.span
+        if self.start_time is not None:
+            self.t0 = self.start_time
+        elif self.data.time_outside == "error":
+            self.t0 = float(rng.uniform(lo, hi - self.window_s))
+        else:
+            self.t0 = float(rng.uniform(lo, hi))
+        self._resample()
+
+    def _knots(self) -> list[float]:
+        a, b = self.t0, self.t0 + self.window_s
+        lo, hi = self.data.span
+        inner = []
+        if self.data.time_outside == "periodic" and hi > lo:
+            period = hi - lo
+            for n in range(int(math.floor((a - lo) / period)), int(math.ceil((b - lo) / period)) + 1):
+                inner += [float(t) + n * period for t in self.data.time[:-1]]
+        else:
+            inner = [float(t) for t in self.data.time]
+        return [a] + sorted(t for t in inner if a < t < b) + ([b] if b > a else [])
+
+    def _resample(self):
+        knots = self._knots()
+        vals = []
+        for tk in knots:
+            v = 0.0
+            for it, wgt in self.data.time_weights(tk):
+                v = v + wgt * self.data.sample_index(it, self._fi, self._fj, hab=self._hab, strict=False)
+            vals.append(v)
+        if len(knots) == 1:
+            knots, vals = knots * 2, vals * 2
+        self._knot_t = [(t - self.t0) / self.time_scale for t in knots]  # sim seconds
+        self._grid = np.concatenate(vals, axis=0)  # [(K * NZ * NY * NX), 3]
+        self._tstride = NZ * NXY * NXY
+        if not np.isfinite(self._grid).all():
+            raise OceanDataError(f"{self.data.name}: non-finite velocity in the operating region")
+
+    # ---- queries -----------------------------------------------------------------------------------
+    def _time(self, t: float) -> tuple[int, float]:
+        kt = self._knot_t
+        k = bisect.bisect_right(kt, t) - 1
+        if k < 0:
+            return 0, 0.0
+        if k >= len(kt) - 1:
+            return len(kt) - 2, 1.0
+        return k, (t - kt[k]) / (kt[k + 1] - kt[k])
+
+    def _native(self, t: float, points: np.ndarray) -> np.ndarray:
+        return self._interp(t, points, 1.0)
+
+    def _scaled(self, t: float, points: np.ndarray) -> np.ndarray:
+        return self._interp(t, points, self.scale)
+
+    def _interp(self, t: float, points: np.ndarray, scale: float) -> np.ndarray:
+        """4-D linear interpolation: plain Python for the 16 corners of a few points (fastest for the
+        simulator's 3-point queries), numpy for many."""
+        k, ft = self._time(t)
+        n = len(points)
+        if n > 16:
+            return scale * self._interp_many(k, ft, np.asarray(points, dtype=np.float64))
+        ox, oy, ix, iy, iz, lz0, z0 = self._ox, self._oy, self._ix, self._iy, self._iz, self._lnz0, self._z0
+        ts, sx, sy, mx, mz = self._tstride, NXY, NXY * NXY, NXY - 1.0, NZ - 1.0
+        b_t = k * ts
+        ft1, ft = (1.0 - ft) * scale, ft * scale
+        idx: list[int] = []
+        ws: list[float] = []
+        log = math.log
+        for x, y, z in np.asarray(points, dtype=np.float64).tolist():
+            qx = (x - ox) * ix
+            qx = 0.0 if qx < 0.0 else (mx if qx > mx else qx)
+            qy = (y - oy) * iy
+            qy = 0.0 if qy < 0.0 else (mx if qy > mx else qy)
+            qz = (log(z if z > z0 else z0) - lz0) * iz
+            qz = mz if qz > mz else qz
+            i = min(int(qx), NXY - 2)
+            j = min(int(qy), NXY - 2)
+            m = min(int(qz), NZ - 2)
+            a, b, c = qx - i, qy - j, qz - m
+            b0 = b_t + i + sx * j + sy * m
+            b1 = b0 + ts
+            idx += (
+                b0,
+                b0 + 1,
+                b0 + sx,
+                b0 + sx + 1,
+                b0 + sy,
+                b0 + sy + 1,
+                b0 + sy + sx,
+                b0 + sy + sx + 1,
+                b1,
+                b1 + 1,
+                b1 + sx,
+                b1 + sx + 1,
+                b1 + sy,
+                b1 + sy + 1,
+                b1 + sy + sx,
+                b1 + sy + sx + 1,
+            )
+            a1, bb, c1 = 1.0 - a, 1.0 - b, 1.0 - c
+            p00, p10, p01, p11 = a1 * bb, a * bb, a1 * b, a * b
+            e0, e1, f0, f1 = c1 * ft1, c * ft1, c1 * ft, c * ft
+            ws += (
+                p00 * e0,
+                p10 * e0,
+                p01 * e0,
+                p11 * e0,
+                p00 * e1,
+                p10 * e1,
+                p01 * e1,
+                p11 * e1,
+                p00 * f0,
+                p10 * f0,
+                p01 * f0,
+                p11 * f0,
+                p00 * f1,
+                p10 * f1,
+                p01 * f1,
+                p11 * f1,
+            )
+        return np.matmul(np.array(ws).reshape(n, 1, 16), self._grid[idx].reshape(n, 16, 3)).reshape(n, 3)
+
+    def _interp_many(self, k: int, ft: float, p: np.ndarray) -> np.ndarray:
+        q = np.empty((p.shape[0], 3))
+        q[:, 0] = (p[:, 0] - self._ox) * self._ix
+        q[:, 1] = (p[:, 1] - self._oy) * self._iy
+        q[:, 2] = (np.log(np.maximum(p[:, 2], self._z0)) - self._lnz0) * self._iz
+        np.clip(q, 0.0, self._max, out=q)
+        i = np.minimum(q.astype(np.intp), (self._max - 1).astype(np.intp))
+        f = q - i
+        w = np.where(self._bits[None], f[:, None, :], 1.0 - f[:, None, :]).prod(axis=2)  # [N, 8]
+        idx = (i @ self._strides + k * self._tstride)[:, None] + self._off[None, :]  # [N, 8]
+        g = self._grid
+        v = (1.0 - ft) * g[idx] + ft * g[idx + self._tstride]  # [N, 8, 3]
+        return np.einsum("nc,ncd->nd", w, v)
+
+
+def _h_at(data: RomsData, fi, fj) -> np.ndarray:
+    from auv_torchrl.ocean.grid import bilinear
+
+    return bilinear(np.where(data.mask, data.h, 0.0), np.atleast_1d(fi), np.atleast_1d(fj))

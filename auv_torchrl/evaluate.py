@@ -9,6 +9,7 @@ never replays a training episode. Bad settings print one message and exit 2, wri
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 import time
@@ -45,11 +46,27 @@ def check_config(cfg: DictConfig) -> None:
         raise ConfigError(f"eval.output is a directory, expected a file path: {cfg.eval.output}")
 
 
-def build_env(cfg: DictConfig):
-    """The TorchRL env for this evaluation's env/current config."""
-    from auv_torchrl.envs import make_env_from_config
+def config_overrides(cfg: DictConfig, groups=("env", "current")) -> list[str]:
+    """`group.key=value` overrides that rebuild these groups exactly as composed here."""
+    out = []
 
-    return make_env_from_config(cfg)
+    def walk(prefix, node):
+        if isinstance(node, dict):
+            for k, v in node.items():
+                walk(f"{prefix}.{k}", v)
+        else:
+            out.append(f"{prefix}={json.dumps(node)}")
+
+    for group in groups:
+        walk(group, OmegaConf.to_container(cfg[group], resolve=True))
+    return out
+
+
+def build_env(cfg: DictConfig):
+    """The TorchRL env for this evaluation's env/current config (via `auv_torchrl.make_env`)."""
+    from auv_torchrl import make_env
+
+    return make_env(config_overrides(cfg))
 
 
 def build_policy(cfg: DictConfig, env, seed: int):

@@ -65,15 +65,17 @@ class LOSPolicy(TensorDictModuleBase):
 
     Per AUV and step: ILOS course chi = path_heading - atan((e + sigma*y_int)/lookahead); a vertical speed
     from a PID on the standoff error; the ground velocity U*(cos chi, sin chi) + vz minus the current gives
-    the water-relative velocity, turned into the body frame by yaw and scaled by each axis' speed (cruise,
-    sway, heave). U is the largest speed whose command fits the one-move-per-step budget
+    the water-relative velocity, turned into the body frame by yaw; per axis, the duty (share of steps a
+    move is held) that balances the body's damping at that velocity, (lin |v| + quad v^2) / thrust, as in
+    the sim's hydrodynamics. U is the largest speed whose duties fit one move per step
     (|surge| + |sway| + |heave| <= 1), and error diffusion (sigma-delta) picks the move each step so that the
     moves' time average follows that command. Integrator and residual state reset on `reset()`, on
     ("is_init") if the env has an InitTracker, and where an AUV's position jumps (a new episode).
     """
 
     def __init__(self, cruise_speed: float = 2.0, sway_speed: float = 1.5, heave_speed: float = 1.0,
-                 control_dt: float = 0.5, lookahead: float = 6.0, sigma: float = 0.3,
+                 linear_damping=(20.0, 60.0, 60.0), quadratic_damping=(8.0, 200.0, 200.0),
+                 control_dt: float = 0.5, lookahead: float = 3.0, sigma: float = 0.3,
                  kp_v: float = 0.8, ki_v: float = 0.05, kd_v: float = 0.4, y_int_max: float = 3.0,
                  jump: float = 4.0, dtype: torch.dtype = torch.bool):
         super().__init__()
@@ -82,6 +84,9 @@ class LOSPolicy(TensorDictModuleBase):
                         ("agents", "observation", "current"), POSITION_KEY]
         self.out_keys = [ACTION_KEY]
         self.speeds = np.array([cruise_speed, sway_speed, heave_speed], dtype=float)
+        self.lin = np.asarray(linear_damping, dtype=float)
+        self.quad = np.asarray(quadratic_damping, dtype=float)
+        self.thrust = self.lin * self.speeds + self.quad * self.speeds**2  # per axis, as the sim's hydro
         self.dt, self.lookahead, self.sigma = control_dt, lookahead, sigma
         self.kp_v, self.ki_v, self.kd_v = kp_v, ki_v, kd_v
         self.y_int_max, self.jump = y_int_max, jump
@@ -147,9 +152,9 @@ class LOSPolicy(TensorDictModuleBase):
         gx = u * np.cos(chi)[:, None] - cur[:, :1]
         gy = u * np.sin(chi)[:, None] - cur[:, 1:2]
         gz = np.broadcast_to((vz - cur[:, 2])[:, None], gx.shape)
-        cmd = np.stack([(c[:, None] * gx + s[:, None] * gy) / self.speeds[0],
-                        (-s[:, None] * gx + c[:, None] * gy) / self.speeds[1],
-                        gz / self.speeds[2]], axis=-1)  # [M, G, 3]
+        vr = np.stack([c[:, None] * gx + s[:, None] * gy, -s[:, None] * gx + c[:, None] * gy, gz], -1)
+        # duty per axis: the share of steps that move's thrust must be held to balance the damping at vr
+        cmd = np.sign(vr) * (self.lin * np.abs(vr) + self.quad * vr**2) / self.thrust  # [M, G, 3]
         l1 = np.abs(cmd).sum(-1)  # [M, G]
         feasible = l1 <= 1.0
         best = np.where(feasible.any(1), feasible.shape[1] - 1 - np.argmax(feasible[:, ::-1], axis=1), 0)
@@ -180,7 +185,9 @@ def _env_params(env) -> dict:
     cfg = cfg.env if "env" in cfg else cfg
     try:
         return {"cruise_speed": float(cfg.auv.cruise_speed), "sway_speed": float(cfg.auv.sway_speed),
-                "heave_speed": float(cfg.auv.heave_speed), "control_dt": float(cfg.control_dt)}
+                "heave_speed": float(cfg.auv.heave_speed), "control_dt": float(cfg.control_dt),
+                "linear_damping": list(cfg.auv.linear_damping),
+                "quadratic_damping": list(cfg.auv.quadratic_damping)}
     except (AttributeError, KeyError):
         return {}
 

@@ -174,15 +174,14 @@ class LOSPolicy(TensorDictModuleBase):
 
 
 def _env_params(env) -> dict:
-    """Speeds and control step from the env's config, where the env exposes one (env.cfg)."""
+    """Speeds, damping and control step from the env's config (AUVPipelineEnv.env_cfg), else defaults."""
     cfg = None
     for obj in (env, getattr(env, "base_env", None)):
-        cfg = getattr(obj, "cfg", None) if obj is not None else None
+        cfg = getattr(obj, "env_cfg", None) if obj is not None else None
         if cfg is not None:
             break
     if cfg is None:
         return {}
-    cfg = cfg.env if "env" in cfg else cfg
     try:
         return {"cruise_speed": float(cfg.auv.cruise_speed), "sway_speed": float(cfg.auv.sway_speed),
                 "heave_speed": float(cfg.auv.heave_speed), "control_dt": float(cfg.control_dt),

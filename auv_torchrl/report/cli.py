@@ -100,7 +100,14 @@ def write_markdown(
         if name.endswith(".png"):
             out += [f"![{name}]({name})" if not note else f"- `{name}`: {note}", ""]
         elif name.startswith("episode"):
-            out += [f"- episode video: [{name}]({name})" if not note else f"- episode video: {note}", ""]
+            out += [
+                f"- episode video (overview camera): [{name}]({name})"
+                if not note
+                else f"- episode video: {note}",
+                "",
+            ]
+        elif name.startswith("cameras"):
+            out += [f"- the AUVs' own cameras, episode 0 of an evaluation: [{name}]({name})", ""]
     out += ["## Inputs", "", inputs_markdown(tables, base), ""]
     path.write_text("\n".join(out))
 
@@ -140,13 +147,13 @@ def render(args: argparse.Namespace) -> tuple[Path, list[str]]:
 
             name = render_episode(video_src, tmp, size=tuple(args.video_size))
             files[name] = ""
-        elif inputs.videos:
-            src = sorted(inputs.videos)[-1]
-            name = "episode" + src.suffix
-            shutil.copyfile(src, tmp / name)
-            files[name] = ""
         else:
             files["episode.gif"] = "none: pass --video to render one episode of the run's policy.pt"
+        cams = [r.path.with_suffix(x) for r in main.results for x in (".gif", ".mp4")]
+        cams = sorted((r for r in cams if r in inputs.videos), key=str)
+        if cams:  # auv-eval eval.video=true wrote the AUV cameras of episode 0 beside an eval JSON
+            shutil.copyfile(cams[-1], tmp / ("cameras" + cams[-1].suffix))
+            files["cameras" + cams[-1].suffix] = ""
         base = Path(args.dirs[0]) if Path(args.dirs[0]).is_dir() else Path(args.dirs[0]).parent
         write_markdown(tmp / "report.md", tables, inputs, files, base, args.partial)
         out.mkdir(parents=True, exist_ok=True)

@@ -174,6 +174,18 @@ def _train_dir_of(path: Path, root: Path) -> tuple[Path | None, dict[str, Any] |
         d = d.parent
 
 
+def _checkpoint_run(data: dict[str, Any]) -> tuple[Path, dict[str, Any]] | None:
+    """auv-eval policy=checkpoint keeps its config: the checkpoint's run dir holds the training config."""
+    ckpt = ((data.get("config") or {}) if isinstance(data.get("config"), dict) else {}).get("checkpoint")
+    if not isinstance(ckpt, str) or not ckpt:
+        return None
+    p = Path(ckpt)
+    for d in (p, p.parent, p.parent.parent):
+        if d.is_dir() and (cfg := load_train_config(d)) is not None:
+            return d, cfg
+    return None
+
+
 def label_of(policy: str, train_cfg: dict[str, Any] | None) -> str:
     """Row-group label: baselines keep their name; trained policies are "sac" or "sac-robust"."""
     if policy in BASELINES:
@@ -226,8 +238,8 @@ def collect(paths: list[str | Path], exclude: list[Path] = ()) -> Inputs:
             if f.name == "policy.pt":
                 runs.setdefault(f.parent, load_train_config(f.parent))
                 continue
-            if f.suffix in (".gif", ".mp4") and f.name.startswith("episode"):
-                videos.append(f)
+            if f.suffix in (".gif", ".mp4") and f.with_suffix(".json").is_file():
+                videos.append(f)  # auv-eval eval.video=true: episode 0 through the AUV cameras
                 continue
             if f.suffix != ".json":
                 continue
@@ -245,6 +257,8 @@ def collect(paths: list[str | Path], exclude: list[Path] = ()) -> Inputs:
                 curves.setdefault(run, []).append(res)
             else:
                 res.run_dir, res.train_cfg = _train_dir_of(f, root)
+                if res.train_cfg is None:
+                    res.run_dir, res.train_cfg = _checkpoint_run(data) or (res.run_dir, None)
                 res.label = label_of(res.policy, res.train_cfg)
                 results.append(res)
             found += 1

@@ -243,3 +243,23 @@ def test_wandb_offline_logs_table_and_figures(tmp_path):
     assert len(runs) == 1 and list(runs[0].glob("*.wandb"))
     media = {p.name.split("_")[0] for p in (runs[0] / "files" / "media").rglob("*") if p.is_file()}
     assert {"table1", "trajectories"} <= media
+
+
+def test_checkpoint_eval_elsewhere_finds_its_training_run(tmp_path):
+    """auv-eval policy=checkpoint in its own Hydra dir: the JSON's config.checkpoint leads to the run."""
+    run = tmp_path / "train" / "dr_s0"
+    write(run / ".hydra" / "config.yaml", yaml.safe_dump(train_cfg(0.5, 0, intensity_range=[0.25, 1.0])))
+    (run / "policy.pt").write_bytes(b"")
+    for inten, ks in LOS.items():
+        d = eval_json("checkpoint", inten, ks, seed=0)
+        d["config"] = {"policy": "checkpoint", "checkpoint": str(run / "policy.pt"), "seed": 0}
+        job = tmp_path / "evals" / f"i{inten}"
+        write(job / ".hydra" / "config.yaml", yaml.safe_dump({"policy": "checkpoint", "seed": 0}))
+        write(job / "eval.json", d)
+    (tmp_path / "evals" / "i1.0" / "eval.gif").write_bytes(b"GIF89a")
+    assert main([str(tmp_path / "evals")]) == 0
+    out = tmp_path / "evals" / "report"
+    text = (out / "report.md").read_text()
+    assert "## sac-robust beside the letter" in text
+    assert (out / "cameras.gif").read_bytes() == b"GIF89a"
+    assert "[cameras.gif](cameras.gif)" in text

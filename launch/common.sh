@@ -1,0 +1,85 @@
+# Shared by launch/table1.sh and launch/robust.sh (sourced, not run). Settings come from the environment:
+#   INTENSITIES  current intensities (m/s), comma-separated        default 0.25,0.5,0.75,1.0
+#   SEEDS        training seeds, comma-separated                    default 0
+#   FRAMES       collector.total_frames per run (empty: the recipe's default)
+#   EPISODES     evaluation episodes per (policy, intensity, seed)  default 150
+#   LAUNCHER     basic | local_parallel (joblib) | slurm (submitit)  default basic
+#   AUV_N_JOBS   jobs at once with LAUNCHER=local_parallel          default 2
+#   LOGGER       csv | tensorboard | wandb                          default csv
+#   SWEEP_DIR    the sweep's folder                                 default multirun/<name>/<UTC time>
+#   BASELINES    1: also evaluate los and random the same way       default 1
+#   REPORT       1: run auv-report on the sweep at the end          default 1
+#   VIDEO        1: auv-report --video (one episode, overview camera) default 0
+# Arguments after the script name are extra overrides for auv-train (algo=vhm_sac_paper, env.camera.size=32,
+# ...); those of the env and current groups are passed to auv-eval too, so the evaluation env is the
+# training env with only the intensity set.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if [[ -z "${BIN:-}" ]]; then
+  if [[ -x "$ROOT/.venv/bin/auv-train" ]]; then BIN="$ROOT/.venv/bin"; else BIN="$(dirname "$(command -v auv-train)")"; fi
+fi
+PY="$BIN/python"
+export MUJOCO_GL="${MUJOCO_GL:-egl}" PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-egl}"
+
+INTENSITIES="${INTENSITIES:-0.25,0.5,0.75,1.0}"
+SEEDS="${SEEDS:-0}"
+FRAMES="${FRAMES:-}"
+EPISODES="${EPISODES:-150}"
+LAUNCHER="${LAUNCHER:-basic}"
+LOGGER="${LOGGER:-csv}"
+BASELINES="${BASELINES:-1}"
+REPORT="${REPORT:-1}"
+VIDEO="${VIDEO:-0}"
+
+TRAIN_ARGS=("$@")
+EVAL_ARGS=()
+for a in "$@"; do
+  case "$a" in env.* | env=* | current.* | current=* | +env.* | +current.*) EVAL_ARGS+=("$a") ;; esac
+done
+
+case "$LAUNCHER" in  # the hydra/launcher choice; basic is Hydra's sequential default
+  basic) LAUNCH_ARG="hydra/launcher=basic" ;;
+  local_parallel | joblib) LAUNCH_ARG="hydra/launcher=local_parallel" ;;
+  slurm) LAUNCH_ARG="hydra/launcher=slurm" ;;
+  *) echo "launch: unknown LAUNCHER=$LAUNCHER (basic | local_parallel | slurm)" >&2; exit 2 ;;
+esac
+
+train_common() {  # overrides every training job of a sweep gets
+  local out=("logger=$LOGGER" "eval.episodes=$EPISODES")
+  [[ -n "$FRAMES" ]] && out+=("collector.total_frames=$FRAMES")
+  [[ "$LOGGER" == wandb ]] && out+=("logger.group=$GROUP")
+  printf '%s\n' "${out[@]}"
+}
+
+job_field() {  # job_field JOB_DIR KEY: a value of the job's composed training config
+  "$PY" -c 'import sys, yaml
+c = yaml.safe_load(open(sys.argv[1] + "/.hydra/config.yaml"))
+for k in sys.argv[2].split("."):
+    c = c[k]
+print("null" if c is None else c)' "$1" "$2"
+}
+
+# eval_checkpoint JOB_DIR INTENSITY OUT_JSON: 150 held-out episodes of the job's policy.pt at INTENSITY
+eval_checkpoint() {
+  local job="$1" inten="$2" out="$3" seed
+  seed="$(job_field "$job" seed)"
+  "$BIN/auv-eval" policy=checkpoint "checkpoint=$job/policy.pt" "seed=$seed" \
+    "current.intensity=$inten" current.intensity_range=null "eval.episodes=$EPISODES" "eval.output=$out" \
+    "hydra.run.dir=$(dirname "$out")/.eval_$(basename "$out" .json)" ${EVAL_ARGS[@]+"${EVAL_ARGS[@]}"}
+}
+
+# los and random at every intensity, same episodes and held-out seeds as the trained policy (first seed)
+eval_baselines() {
+  [[ "$BASELINES" == 1 ]] || return 0
+  "$BIN/auv-eval" -m policy=los,random "current.intensity=$INTENSITIES" "seed=${SEEDS%%,*}" \
+    "eval.episodes=$EPISODES" "$LAUNCH_ARG" "hydra.sweep.dir=$SWEEP_DIR/baselines" \
+    'hydra.sweep.subdir=${policy}_i${current.intensity}' ${EVAL_ARGS[@]+"${EVAL_ARGS[@]}"}
+}
+
+report() {
+  [[ "$REPORT" == 1 ]] || return 0
+  local args=("$SWEEP_DIR")
+  [[ "$VIDEO" == 1 ]] && args+=(--video)
+  "$BIN/auv-report" "${args[@]}"
+}

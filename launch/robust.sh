@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The robust variant: one domain-randomised policy per seed, trained with each episode's current intensity
+# drawn from RANGE (default [0.25,1.0]), then evaluated at every intensity of Table 1 (150 held-out episodes
+# each) beside the los/random baselines; auv-report labels it `sac-robust`.
+#   bash launch/robust.sh
+#   SEEDS=0,1 RANGE='[0.0,1.2]' LAUNCHER=local_parallel bash launch/robust.sh algo=vhm_sac_paper
+# Settings: see launch/common.sh (plus RANGE). Layout: $SWEEP_DIR/train/dr_s<seed>/{policy.pt,
+# eval_i<intensity>.json}, $SWEEP_DIR/baselines/, $SWEEP_DIR/report/.
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+RANGE="${RANGE:-[0.25,1.0]}"
+SWEEP_DIR="${SWEEP_DIR:-multirun/robust/$(date -u +%Y-%m-%d_%H-%M-%S)}"
+GROUP="${GROUP:-robust-$(basename "$SWEEP_DIR")}"
+mkdir -p "$SWEEP_DIR"
+START=$(date +%s)
+
+mapfile -t COMMON < <(train_common)
+"$BIN/auv-train" -m "current.intensity_range=$RANGE" "seed=$SEEDS" "${COMMON[@]}" "$LAUNCH_ARG" \
+  "hydra.sweep.dir=$SWEEP_DIR/train" 'hydra.sweep.subdir=dr_s${seed}' eval.output=null \
+  ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"}
+
+IFS=, read -r -a LEVELS <<< "$INTENSITIES"
+for job in "$SWEEP_DIR"/train/*/; do
+  job="${job%/}"
+  [[ -f "$job/policy.pt" ]] || { echo "robust: $job has no policy.pt (training failed?)" >&2; exit 2; }
+  for inten in "${LEVELS[@]}"; do
+    eval_checkpoint "$job" "$inten" "$job/eval_i$inten.json"
+  done
+done
+eval_baselines
+echo "robust: sweep took $(( $(date +%s) - START )) s on $(hostname) ($(nproc) cores) -> $SWEEP_DIR"
+report

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Table 1 of the letter: one training run per (current intensity, seed), each evaluated at its own intensity
+# on held-out routes and seeds (150 episodes), los/random baselines evaluated the same way, then auv-report.
+#   bash launch/table1.sh                                   # the default recipe (make sweep)
+#   SEEDS=0,1,2 LAUNCHER=local_parallel AUV_N_JOBS=4 bash launch/table1.sh algo=vhm_sac_paper
+#   INTENSITIES=0.25,1.0 FRAMES=400 EPISODES=3 bash launch/table1.sh   # a tiny sweep
+# Settings: see launch/common.sh. Layout: $SWEEP_DIR/train/i<intensity>_s<seed>/{policy.pt,eval.json,...},
+# $SWEEP_DIR/baselines/<policy>_i<intensity>/eval.json, $SWEEP_DIR/report/ (docs/REPORTING.md).
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+SWEEP_DIR="${SWEEP_DIR:-multirun/table1/$(date -u +%Y-%m-%d_%H-%M-%S)}"
+GROUP="${GROUP:-table1-$(basename "$SWEEP_DIR")}"
+mkdir -p "$SWEEP_DIR"
+START=$(date +%s)
+
+mapfile -t COMMON < <(train_common)
+"$BIN/auv-train" -m "current.intensity=$INTENSITIES" "seed=$SEEDS" "${COMMON[@]}" \
+  "$LAUNCH_ARG" hydra/output=table1 "hydra.sweep.dir=$SWEEP_DIR/train" ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"}
+
+# each job's evaluation at its own intensity, unless auv-train already wrote it (eval.output)
+for job in "$SWEEP_DIR"/train/*/; do
+  job="${job%/}"
+  [[ -f "$job/policy.pt" ]] || { echo "table1: $job has no policy.pt (training failed?)" >&2; exit 2; }
+  [[ -f "$job/eval.json" ]] || eval_checkpoint "$job" "$(job_field "$job" current.intensity)" "$job/eval.json"
+done
+eval_baselines
+echo "table1: sweep took $(( $(date +%s) - START )) s on $(hostname) ($(nproc) cores) -> $SWEEP_DIR"
+report

@@ -1,0 +1,65 @@
+"""Sweep launchers and sweep-dir naming compose as documented; the Slurm config is valid YAML."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import pytest
+import yaml
+from hydra import compose, initialize_config_dir
+from hydra.errors import MissingConfigException
+
+from auv_torchrl.config import CONF_DIR, register_configs
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _compose(overrides):
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        return compose("config", overrides=overrides, return_hydra_config=True)
+
+
+def test_local_parallel_launcher_is_joblib(monkeypatch):
+    monkeypatch.setenv("AUV_N_JOBS", "3")
+    cfg = _compose(
+        ["hydra/launcher=local_parallel", "hydra/output=table1", "current.intensity=0.75", "seed=2"]
+    )
+    assert cfg.hydra.launcher._target_.endswith("JoblibLauncher")
+    assert cfg.hydra.launcher.n_jobs == 3
+    assert cfg.hydra.sweep.subdir == "i0.75_s2"
+    assert cfg.hydra.sweep.dir.startswith("multirun/table1/")
+
+
+def test_slurm_config_is_documented_yaml_for_submitit():
+    path = CONF_DIR / "hydra" / "launcher" / "slurm.yaml"
+    text = path.read_text()
+    data = yaml.safe_load(text)
+    assert data["defaults"] == ["submitit_slurm", "_self_"]
+    for key in ("partition", "timeout_min", "cpus_per_task", "gpus_per_node", "mem_gb", "array_parallelism"):
+        assert key in data
+    assert 'pip install -e ".[slurm]"' in text
+    # without the optional plugin, choosing it names the missing submitit config (no silent fallback)
+    with pytest.raises(MissingConfigException, match="submitit_slurm"):
+        _compose(["hydra/launcher=slurm"])
+
+
+@pytest.mark.parametrize("script", ["table1.sh", "robust.sh", "common.sh"])
+def test_launch_scripts_parse(script):
+    assert subprocess.run(["bash", "-n", str(REPO / "launch" / script)]).returncode == 0
+
+
+def test_unknown_launcher_is_named(tmp_path):
+    r = subprocess.run(
+        ["bash", str(REPO / "launch" / "table1.sh")],
+        env={
+            "PATH": "/usr/bin:/bin",
+            "LAUNCHER": "nope",
+            "SWEEP_DIR": str(tmp_path / "s"),
+            "BIN": str(REPO / ".venv" / "bin"),
+        },
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2 and "unknown LAUNCHER=nope" in r.stderr

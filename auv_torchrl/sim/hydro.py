@@ -17,8 +17,9 @@ import numpy as np
 G = 9.81
 
 # body-frame thrust direction of each action: 0 up, 1 down, 2 left, 3 right, 4 front, 5 back
+# (row 6, reached with action -1: coast, no thrust; composer level only, for tests and diagnostics)
 ACTION_AXES = np.array(
-    [[0, 0, 1], [0, 0, -1], [0, 1, 0], [0, -1, 0], [1, 0, 0], [-1, 0, 0]], dtype=np.float64
+    [[0, 0, 1], [0, 0, -1], [0, 1, 0], [0, -1, 0], [1, 0, 0], [-1, 0, 0], [0, 0, 0]], dtype=np.float64
 )
 
 
@@ -34,7 +35,7 @@ class Hydrodynamics:
         self.restoring = float(c.mass) * G * float(c.metacentric_height)
         self.cp_height = float(c.pressure_centre_height)
         self.fin = float(c.fin_yaw_gain)
-        self.action_force = ACTION_AXES * self.thrust[np.abs(ACTION_AXES).argmax(1)][:, None]
+        self.action_force = ACTION_AXES * self.thrust[np.abs(ACTION_AXES).argmax(1)][:, None]  # [7, 3]
 
     def wrench(
         self, R: np.ndarray, v: np.ndarray, w_body: np.ndarray, current: np.ndarray, action: np.ndarray

@@ -180,7 +180,7 @@ class PipelineTask(composer.Task):
 
     def before_step(self, physics, action, random_state):
         act = np.asarray(action, dtype=np.int64).reshape(self.n)
-        if np.any((act < 0) | (act > 5)):
+        if np.any((act < -1) | (act > 5)):
             raise ValueError(f"actions must be integers in 0..5 (see auv_torchrl.sim.ACTIONS), got {act}")
         self.action = act
         self.alive_before = ~self.done

@@ -1,4 +1,4 @@
-"""Schemas of the training config groups (owned by auv_torchrl.training)."""
+"""Schemas of the training config groups (owned by auv_torchrl.training). YAML under conf/ holds the defaults."""
 
 from __future__ import annotations
 
@@ -13,39 +13,48 @@ class AlgoConfig:
     gamma: float = 0.99
     tau: float = 0.005
     alpha_init: float = 1.0
-    target_entropy: float | None = None  # None: a working default for a 6-way categorical
-    updates_per_batch: int = 1
-    init_random_frames: int = 1000
+    target_entropy: float | None = None  # None: 0.6 * ln 6 = 1.08 nats, a working value for 6 moves
+    min_alpha: float = 1e-4  # temperature floor (the paper's target entropy -6 drives alpha here)
+    max_alpha: float | None = None
+    updates_per_batch: int = 1  # gradient steps per collected batch (all agents in one stacked step)
+    init_random_frames: int = 1000  # uniform-random moves before the first update
 
 
 @dataclass
 class ModelConfig:
-    cnn_channels: list[int] | None = None
-    mlp_cells: list[int] | None = None
+    cnn_channels: list[int] | None = None  # None: [16, 32, 32] (5x5, 3x3, 3x3, stride 2)
+    mlp_cells: list[int] | None = None  # None: [256, 256]
+    position_scale: float = 0.02  # position metres -> O(1) network inputs
 
 
 @dataclass
 class CollectorConfig:
-    total_frames: int = 100_000
-    frames_per_batch: int = 200
-    num_workers: int = 2
+    total_frames: int = 100_000  # env steps (each moves all AUVs)
+    frames_per_batch: int = 200  # env steps per collected batch, over all workers
+    num_workers: int = 2  # 1: Collector in a worker process; >= 2: MultiSyncCollector
+    worker_timeout_s: float = 30.0  # a worker silent this long (or dead) stops training with WorkerError
+    torch_threads: int = 1  # intra-op threads of the learner process
 
 
 @dataclass
 class BufferConfig:
-    size: int = 100_000
+    size: int = 100_000  # transitions
     prefetch: int = 0
+    compact: bool = True  # store each image once (see auv_torchrl/training/replay.py)
+    scratch_dir: str | None = None  # None: <run dir>/replay
 
 
 @dataclass
 class LoggerConfig:
     backend: str = "csv"  # csv | wandb | tensorboard
     project: str = "auv-torchrl"
-    group: str | None = None
-    mode: str = "offline"
+    group: str | None = None  # None: the sweep (multirun) directory name, if any
+    mode: str = "offline"  # wandb mode, set per job and restored afterwards
+    log_every_frames: int = 1000
 
 
 @dataclass
 class CheckpointConfig:
     every_frames: int = 10_000
     keep: int = 2
+    save_buffer: bool = True

@@ -3,3 +3,4 @@ defaults:
   - _self_
 
 backend: wandb
+mode: offline  # no network needed; `wandb sync` the run dir's wandb/ later

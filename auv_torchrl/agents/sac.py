@@ -1,0 +1,202 @@
+"""Per-agent discrete SAC: each AUV its own actor, twin Q critics with targets, temperature and optimizer state.
+
+All three agents run as one stacked computation (see networks.py) inside one torchrl `DiscreteSACLoss`.
+`DiscreteSACLoss` keeps one scalar `log_alpha`; `PerAgentDiscreteSACLoss` makes it a [N, 1] parameter (one
+temperature per agent: it broadcasts over the [B, N, 6] log-probabilities) and reduces the temperature loss
+per agent. Losses are computed with reduction "none" ([B, N]), masked by ("agents", "alive") and averaged per
+agent, then summed over agents, so agent i's gradient is exactly the gradient of agent i's own loss. Adam is
+per-coordinate, so one Adam over the stacked [N, ...] parameters is N independent Adams (no gradient-norm
+clipping, which would couple the agents).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModule
+from torch import nn
+from torchrl.modules import OneHotCategorical, ProbabilisticActor
+from torchrl.objectives import DiscreteSACLoss, SoftUpdate, ValueEstimators
+
+from auv_torchrl.agents.networks import N_ACTIONS, VECTOR_KEYS, LoopAgentNet, StackedAgentNet
+
+OBS_KEYS = [("agents", "observation", k) for k in ("pixels", *VECTOR_KEYS)]
+ACTION_KEY = ("agents", "action")
+ALIVE_KEY = ("agents", "alive")
+LOSS_KEYS = dict(action=ACTION_KEY, action_value=("agents", "action_value"), reward=("agents", "reward"),
+                 done=("agents", "done"), terminated=("agents", "terminated"), value=("agents", "state_value"))
+
+
+def default_target_entropy() -> float:
+    """A working target for a 6-way categorical: 60% of the maximum entropy ln 6 (about 1.08 nats)."""
+    return 0.6 * math.log(N_ACTIONS)
+
+
+@dataclass
+class NetSpec:
+    n_agents: int = 3
+    image_size: int = 64
+    cnn_channels: tuple | None = None
+    mlp_cells: tuple | None = None
+    position_scale: float = 0.02
+
+    def make(self, stacked: bool = True, n_agents: int | None = None) -> nn.Module:
+        cls = StackedAgentNet if stacked else LoopAgentNet
+        return cls(n_agents or self.n_agents, self.image_size, N_ACTIONS, self.cnn_channels, self.mlp_cells,
+                    self.position_scale)
+
+
+def make_actor(net: nn.Module) -> ProbabilisticActor:
+    """Writes ("agents", "action") one-hot [*, N, 6]; mode = argmax under DETERMINISTIC exploration."""
+    module = TensorDictModule(net, in_keys=OBS_KEYS, out_keys=[("agents", "logits")])
+    return ProbabilisticActor(module, in_keys={"logits": ("agents", "logits")}, out_keys=[ACTION_KEY],
+                              distribution_class=OneHotCategorical, return_log_prob=False)
+
+
+def make_qvalue(net: nn.Module) -> TensorDictModule:
+    return TensorDictModule(net, in_keys=OBS_KEYS, out_keys=[LOSS_KEYS["action_value"]])
+
+
+class PerAgentDiscreteSACLoss(DiscreteSACLoss):
+    """`DiscreteSACLoss` with one temperature per agent (log_alpha of shape [N, 1])."""
+
+    def __init__(self, *args, n_agents: int, alpha_init: float, **kwargs):
+        super().__init__(*args, alpha_init=alpha_init, **kwargs)
+        del self.log_alpha
+        self.log_alpha = nn.Parameter(torch.full((n_agents, 1), math.log(alpha_init)))
+
+    def _alpha_loss(self, log_prob: torch.Tensor) -> torch.Tensor:
+        # log_prob: [*, N] expected log-probability of each agent's policy
+        return -self.log_alpha.squeeze(-1) * (log_prob + self.target_entropy)
+
+
+def make_loss(actor, qvalue, *, n_agents: int, per_agent_alpha: bool, gamma: float, alpha_init: float,
+              target_entropy: float, min_alpha: float | None, max_alpha: float | None):
+    kw = dict(action_space="one-hot", num_actions=N_ACTIONS, num_qvalue_nets=2, loss_function="smooth_l1",
+              alpha_init=alpha_init, min_alpha=min_alpha, max_alpha=max_alpha, target_entropy=target_entropy,
+              reduction="none", scalar_output_mode="exclude")
+    loss = (PerAgentDiscreteSACLoss(actor, qvalue, n_agents=n_agents, **kw) if per_agent_alpha
+            else DiscreteSACLoss(actor, qvalue, **kw))
+    loss.set_keys(**LOSS_KEYS)
+    loss.make_value_estimator(ValueEstimators.TD0, gamma=gamma)
+    return loss
+
+
+def masked_agent_mean(x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """[B, N] -> [N]: mean over the rows where the agent was alive (0 where it never was)."""
+    m = mask.to(x.dtype)
+    return (x * m).sum(0) / m.sum(0).clamp_min(1.0)
+
+
+class SACAgents(nn.Module):
+    """Three AUV agents (actors, twin critics, targets, temperatures) and their optimizers."""
+
+    def __init__(self, spec: NetSpec, *, lr: float, gamma: float, tau: float, alpha_init: float,
+                 target_entropy: float | None, min_alpha: float | None = 1e-4, max_alpha: float | None = None):
+        super().__init__()
+        self.spec = spec
+        target_entropy = default_target_entropy() if target_entropy is None else float(target_entropy)
+        self.actor = make_actor(spec.make())
+        self.loss = make_loss(self.actor, make_qvalue(spec.make()), n_agents=spec.n_agents,
+                              per_agent_alpha=True, gamma=gamma, alpha_init=alpha_init,
+                              target_entropy=target_entropy, min_alpha=min_alpha, max_alpha=max_alpha)
+        self.target_updater = SoftUpdate(self.loss, tau=tau)
+        self.optim_actor = torch.optim.Adam(self.loss.actor_network_params.parameters(), lr=lr)
+        self.optim_critic = torch.optim.Adam(self.loss.qvalue_network_params.parameters(), lr=lr)
+        self.optim_alpha = torch.optim.Adam([self.loss.log_alpha], lr=lr)
+
+    @property
+    def optimizers(self):
+        return {"optim_actor": self.optim_actor, "optim_critic": self.optim_critic,
+                "optim_alpha": self.optim_alpha}
+
+    def losses(self, batch: TensorDictBase) -> dict[str, torch.Tensor]:
+        """Per-agent losses [N] on a sampled batch (dead rows masked out)."""
+        out = self.loss(batch)
+        mask = batch.get(ALIVE_KEY).reshape(out["loss_qvalue"].shape)
+        res = {k: masked_agent_mean(out[k], mask) for k in ("loss_actor", "loss_qvalue", "loss_alpha")}
+        res["alpha"] = self.loss.log_alpha.detach().exp().reshape(-1)
+        return res
+
+    def update(self, batch: TensorDictBase) -> dict[str, torch.Tensor]:
+        res = self.losses(batch)
+        total = (res["loss_actor"] + res["loss_qvalue"] + res["loss_alpha"]).sum()
+        for opt in self.optimizers.values():
+            opt.zero_grad(set_to_none=True)
+        total.backward()
+        for opt in self.optimizers.values():
+            opt.step()
+        self.target_updater.step()
+        return {k: v.detach() for k, v in res.items()}
+
+
+class LoopSACAgents:
+    """Reference: one stock `DiscreteSACLoss` per agent over its own single-agent networks, in a loop."""
+
+    def __init__(self, spec: NetSpec, *, lr: float, gamma: float, tau: float, alpha_init: float,
+                 target_entropy: float | None, min_alpha: float | None = 1e-4, max_alpha: float | None = None):
+        target_entropy = default_target_entropy() if target_entropy is None else float(target_entropy)
+        self.spec = spec
+        self.losses_, self.updaters, self.opts = [], [], []
+        for _ in range(spec.n_agents):
+            loss = make_loss(make_actor(spec.make(stacked=False, n_agents=1)),
+                             make_qvalue(spec.make(stacked=False, n_agents=1)), n_agents=1,
+                             per_agent_alpha=False, gamma=gamma, alpha_init=alpha_init,
+                             target_entropy=target_entropy, min_alpha=min_alpha, max_alpha=max_alpha)
+            self.losses_.append(loss)
+            self.updaters.append(SoftUpdate(loss, tau=tau))
+            self.opts.append([torch.optim.Adam(loss.actor_network_params.parameters(), lr=lr),
+                              torch.optim.Adam(loss.qvalue_network_params.parameters(), lr=lr),
+                              torch.optim.Adam([loss.log_alpha], lr=lr)])
+
+    @torch.no_grad()
+    def copy_from(self, agents: SACAgents) -> LoopSACAgents:
+        """Agent i of the loop gets agent i's actor, critics, targets and temperature from `agents`."""
+        src = agents.loss
+        for i, loss in enumerate(self.losses_):
+            for name, agent_dim in (("actor_network_params", 0), ("qvalue_network_params", 1),
+                                    ("target_qvalue_network_params", 1)):
+                theirs = getattr(src, name).flatten_keys()
+                for key, val in getattr(loss, name).flatten_keys().items():
+                    if "vec_scale" in key:
+                        continue
+                    val.copy_(theirs[_stacked_key(key)].select(agent_dim, i))
+            loss.log_alpha.copy_(src.log_alpha[i, 0])
+        return self
+
+    def losses(self, batch: TensorDictBase, i: int) -> dict[str, torch.Tensor]:
+        sub = agent_slice(batch, i)
+        out = self.losses_[i](sub)
+        mask = sub.get(ALIVE_KEY).reshape(out["loss_qvalue"].shape)
+        return {k: masked_agent_mean(out[k], mask)[0] for k in ("loss_actor", "loss_qvalue", "loss_alpha")}
+
+    def update(self, batch: TensorDictBase) -> None:
+        for i in range(self.spec.n_agents):
+            res = self.losses(batch, i)
+            total = res["loss_actor"] + res["loss_qvalue"] + res["loss_alpha"]
+            for opt in self.opts[i]:
+                opt.zero_grad(set_to_none=True)
+            total.backward()
+            for opt in self.opts[i]:
+                opt.step()
+            self.updaters[i].step()
+
+
+def _stacked_key(loop_key: str) -> str:
+    """'...cnns.0.<layer>.w' (single-agent loop net) -> '...cnn.params.<layer>.w' (stacked net)."""
+    return re.sub(r"(cnn|mlp)s\.0\.", r"\1.params.", loop_key)
+
+
+def agent_slice(batch: TensorDictBase, i: int) -> TensorDictBase:
+    """The batch restricted to agent i (agent dim kept, of size 1)."""
+    out = batch.clone(False)
+    for prefix in ((), ("next",)):
+        key = (*prefix, "agents")
+        if key in batch.keys(True):
+            agents = batch.get(key)
+            out.set(key, agents[..., i:i + 1])
+    return out

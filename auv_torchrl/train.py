@@ -1,0 +1,93 @@
+"""auv-train: three AUVs, one discrete-SAC agent each, assembled by Hydra over conf/ (see docs/TRAINING.md).
+
+    auv-train                                  # defaults (make train)
+    auv-train algo=vhm_sac_paper logger=wandb  # the letter's literal values, wandb offline
+    auv-train resume=RUN_DIR                   # continue a run from its last checkpoint
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import hydra
+from omegaconf import DictConfig
+
+from auv_torchrl.config import CONF_DIR, register_configs
+from auv_torchrl.errors import AUVTorchRLError
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+register_configs()
+
+
+def run(cfg: DictConfig, run_dir: str) -> dict:
+    from torchrl.checkpoint import resume_config
+
+    from auv_torchrl.training.loop import resolve_resume, train
+    from auv_torchrl.training.validate import check_config
+
+    if cfg.resume:
+        ckpt = resolve_resume(cfg.resume)
+        overrides = [o for o in _task_overrides() if not o.startswith("resume=")]
+        resumed = resume_config(cfg, ckpt, overrides=overrides)
+        resumed.resume = cfg.resume
+        check_config(resumed)
+        return train(resumed, cfg.resume, resume_path=ckpt)
+    check_config(cfg)
+    return train(cfg, run_dir)
+
+
+def _task_overrides() -> list[str]:
+    from hydra.core.hydra_config import HydraConfig
+
+    try:
+        return list(HydraConfig.get().overrides.task)
+    except ValueError:
+        return []
+
+
+@hydra.main(config_path=str(CONF_DIR), config_name="config", version_base="1.3")
+def _app(cfg: DictConfig) -> None:
+    from hydra.core.hydra_config import HydraConfig
+
+    try:
+        summary = run(cfg, HydraConfig.get().runtime.output_dir)
+    except AUVTorchRLError as exc:
+        print(f"auv-train: error: {exc}", file=sys.stderr, flush=True)
+        sys.exit(2)
+    final = summary.get("final_eval")
+    if final is not None:
+        rates = ", ".join(f"AUV{i + 1} {a['success_rate']:.2f}" for i, a in enumerate(final["per_agent"]))
+        print(f"auv-train: {summary['frames']} frames; final success {final['mean_success_rate']:.2f} ({rates})"
+              f" over {final['episodes']} held-out episodes; run dir {summary['run_dir']}", flush=True)
+    else:
+        print(f"auv-train: {summary['frames']} frames; run dir {summary['run_dir']}", flush=True)
+
+
+def _precheck(argv: list[str]) -> None:
+    """Compose the plain overrides first, so a typo or wrong type exits 2 with Hydra's one-line message."""
+    if any(a.startswith("-") for a in argv):
+        return
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    from auv_torchrl.config import compose
+
+    overrides = [a for a in argv if not a.startswith(("hydra.", "hydra/", "+hydra", "~hydra"))]
+    try:
+        compose(overrides, config_name="config")
+    except (HydraException, OmegaConfBaseException, ValueError) as exc:
+        cause = f" ({exc.__cause__})" if exc.__cause__ is not None else ""
+        print(f"auv-train: error: {exc}{cause}", file=sys.stderr)
+        sys.exit(2)
+
+
+def main() -> None:
+    _precheck(sys.argv[1:])
+    _app()
+
+
+if __name__ == "__main__":
+    main()

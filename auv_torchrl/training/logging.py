@@ -1,0 +1,49 @@
+"""Loggers through torchrl (csv | wandb | tensorboard). wandb runs offline by default; its WANDB_MODE is set
+for this job only and restored at the end, so one multirun job's mode never leaks into the next."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from omegaconf import DictConfig
+from torchrl.record.loggers import get_logger
+
+_UNSET = object()
+
+
+def _sweep_group() -> str | None:
+    try:
+        from hydra.core.hydra_config import HydraConfig
+        from hydra.types import RunMode
+
+        hc = HydraConfig.get()
+        if hc.mode == RunMode.MULTIRUN:
+            return Path(hc.sweep.dir).name
+    except Exception:
+        return None
+    return None
+
+
+def make_logger(cfg: DictConfig, run_dir: Path, cfg_container: dict, state: dict | None = None):
+    """(logger, saved WANDB_MODE) for this job; `state` is a checkpointed logger state (resume)."""
+    lc = cfg.logger
+    saved = os.environ.get("WANDB_MODE", _UNSET)
+    kwargs = {}
+    if lc.backend == "wandb":
+        os.environ["WANDB_MODE"] = lc.mode
+        kwargs["wandb_kwargs"] = dict(project=lc.project, group=lc.group or _sweep_group(), config=cfg_container,
+                                      offline=lc.mode == "offline")
+    name = f"{cfg.algo.name}_seed{cfg.seed}"
+    logger = get_logger(lc.backend, logger_name=str(run_dir / "logs"), experiment_name=name,
+                        state_dict=state, **kwargs)
+    if lc.backend != "wandb":
+        logger.log_hparams(cfg_container) if lc.backend == "csv" else None
+    return logger, saved
+
+
+def restore_wandb_mode(saved) -> None:
+    if saved is _UNSET:
+        os.environ.pop("WANDB_MODE", None)
+    else:
+        os.environ["WANDB_MODE"] = saved

@@ -1,0 +1,265 @@
+"""The training job: collectors -> compact replay -> per-agent SAC updates, with evaluation, logging, checkpoints.
+
+`train(cfg, run_dir)` runs one job in `run_dir` (Hydra's output dir, or the resumed run's dir).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer
+from torchrl.collectors import Collector, MultiSyncCollector
+from tqdm import tqdm
+
+from auv_torchrl.agents.policy_io import save_policy
+from auv_torchrl.agents.sac import NetSpec, SACAgents
+from auv_torchrl.errors import CheckpointError, WorkerError
+from auv_torchrl.training.factories import build_env, env_factory, policy_factory
+from auv_torchrl.training.logging import make_logger, restore_wandb_mode
+from auv_torchrl.training.replay import CompactReplay
+from auv_torchrl.training.validate import check_config
+
+
+def net_spec(cfg: DictConfig) -> NetSpec:
+    m = cfg.model
+    return NetSpec(n_agents=int(cfg.env.n_agents), image_size=int(cfg.env.camera.size),
+                   cnn_channels=None if m.cnn_channels is None else tuple(m.cnn_channels),
+                   mlp_cells=None if m.mlp_cells is None else tuple(m.mlp_cells),
+                   position_scale=float(m.position_scale))
+
+
+def make_agents(cfg: DictConfig) -> SACAgents:
+    a = cfg.algo
+    return SACAgents(net_spec(cfg), lr=a.lr, gamma=a.gamma, tau=a.tau, alpha_init=a.alpha_init,
+                     target_entropy=a.target_entropy, min_alpha=a.min_alpha, max_alpha=a.max_alpha)
+
+
+def make_collector(cfg: DictConfig, actor, cfg_container: dict, frames_done: int):
+    c = cfg.collector
+    remaining = max(int(c.total_frames) - frames_done, int(c.frames_per_batch))
+    random_left = max(int(cfg.algo.init_random_frames) - frames_done, 0)
+    kw = dict(frames_per_batch=int(c.frames_per_batch), total_frames=remaining,
+              init_random_frames=random_left or None)
+    if int(c.num_workers) == 1:
+        coll = Collector(env_factory(cfg_container), actor, **kw)
+    else:
+        coll = MultiSyncCollector([_EnvFn(cfg_container)] * int(c.num_workers), actor, cat_results="stack",
+                                  **kw)
+    coll.set_seed(int(cfg.seed) + frames_done)
+    return coll
+
+
+class _EnvFn:
+    """Picklable env factory of a collector worker."""
+
+    def __init__(self, cfg_container: dict):
+        self.cfg_container = cfg_container
+
+    def __call__(self):
+        return env_factory(self.cfg_container)
+
+
+def _worker_error(collector, exc: BaseException) -> WorkerError:
+    procs = getattr(collector, "procs", [])
+    dead = [(i, p.pid, p.exitcode) for i, p in enumerate(procs) if not p.is_alive()]
+    if dead:
+        names = ", ".join(f"collector worker {i} (pid {pid}, exit code {code})" for i, pid, code in dead)
+        return WorkerError(f"{names} died; training stopped ({type(exc).__name__}: {exc})")
+    return WorkerError(f"collector failed: {type(exc).__name__}: {exc}")
+
+
+def _write_json(path: Path, obj: dict) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(obj, indent=2))
+    os.replace(tmp, path)
+
+
+def _train_episode_success(batch) -> float | None:
+    done = batch.get(("next", "done")).reshape(-1)
+    if not bool(done.any()):
+        return None
+    succ = batch.get(("next", "agents", "info", "success")).reshape(done.shape[0], -1)
+    return float(succ[done].float().mean())
+
+
+def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None = None) -> dict:
+    """Run (or continue from `resume_path`, a checkpoint or rotation dir) one training job in `run_dir`."""
+    check_config(cfg)
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(int(cfg.collector.torch_threads))
+    torch.manual_seed(int(cfg.seed))
+    cfg_container = OmegaConf.to_container(cfg, resolve=True)
+    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    ckpt_dir = run_dir / "checkpoints"
+
+    agents = make_agents(cfg)
+    replay = CompactReplay(int(cfg.buffer.size), int(cfg.algo.batch_size),
+                           cfg.buffer.scratch_dir or run_dir / "replay", compact=bool(cfg.buffer.compact))
+    state = {"frames": 0, "updates": 0, "episodes": 0, "last_success": None, "last_eval": None}
+    logger_state = None
+    if resume_path is not None:
+        try:
+            if "logger" in Checkpoint.manifest(resume_path)["components"]:
+                logger_state = Checkpoint.read_component(resume_path, "logger")
+        except Exception as exc:
+            raise CheckpointError(f"checkpoint {resume_path} is missing or corrupt: {exc}") from None
+    logger, saved_mode = make_logger(cfg, run_dir, cfg_container, logger_state)
+    ckpt = Checkpoint(config=OmegaConf.to_container(cfg, resolve=False), agents=agents, **agents.optimizers,
+                      run_state=state, rng=GlobalRNGState())
+    if bool(cfg.checkpoint.save_buffer):
+        ckpt.register("replay_buffer", replay)
+    if logger is not None:
+        ckpt.register("logger", logger)
+    runner = RunCheckpointer(ckpt, directory=ckpt_dir, interval=int(cfg.checkpoint.every_frames),
+                             keep_last=int(cfg.checkpoint.keep), resume_path=resume_path,
+                             optional=("logger", "replay_buffer"))
+    if resume_path is not None:
+        try:
+            runner.restore()
+        except Exception as exc:
+            raise CheckpointError(f"cannot restore checkpoint {runner.resume_path}: {exc}") from None
+        runner.rotation.directory = ckpt_dir  # keep saving in this run's checkpoints/
+
+    spec = net_spec(cfg)
+    intensity = cfg.current.intensity if cfg.current.get("intensity_range") is None else list(
+        cfg.current.intensity_range)
+    evaluator = None
+    if int(cfg.eval.every_frames) > 0:
+        from auv_torchrl.training.evaluator import TrainEvaluator
+
+        evaluator = TrainEvaluator(cfg_container, policy_factory(spec),
+                                   seed=int(cfg.seed) + int(cfg.eval.seed_offset), episodes=int(cfg.eval.episodes),
+                                   max_steps=int(cfg.env.max_steps), out_dir=run_dir / "eval", intensity=intensity)
+    collector = None
+    total = int(cfg.collector.total_frames)
+    t_start, frames_start = time.perf_counter(), state["frames"]
+    bar = tqdm(total=total, initial=state["frames"], unit="frames", dynamic_ncols=True, mininterval=1.0,
+               disable=os.environ.get("AUV_NO_PROGRESS") == "1")
+    next_eval = (state["frames"] // int(cfg.eval.every_frames) + 1) * int(cfg.eval.every_frames) \
+        if evaluator else None
+    next_log = state["frames"] + int(cfg.logger.log_every_frames)
+    metrics: dict = {}
+    try:
+        if state["frames"] < total:
+            collector = make_collector(cfg, agents.actor, cfg_container, state["frames"])
+            it = iter(collector)
+        while state["frames"] < total:
+            try:
+                batch = next(it)
+            except StopIteration:
+                break
+            except Exception as exc:
+                raise _worker_error(collector, exc) from None
+            n = batch.numel()
+            state["frames"] += n
+            replay.extend(batch)
+            succ = _train_episode_success(batch)
+            if succ is not None:
+                state["last_success"] = succ
+            if state["frames"] >= int(cfg.algo.init_random_frames) and len(replay) >= int(cfg.algo.batch_size):
+                for _ in range(int(cfg.algo.updates_per_batch)):
+                    metrics = agents.update(replay.sample())
+                    state["updates"] += 1
+                collector.update_policy_weights_()
+            if evaluator is not None:
+                res = evaluator.poll()
+                if res is not None:
+                    _log_eval(logger, res)
+                    state["last_eval"] = res["mean_success_rate"]
+                if state["frames"] >= next_eval and evaluator.trigger(agents.actor, state["frames"]):
+                    next_eval += int(cfg.eval.every_frames)
+            fps = (state["frames"] - frames_start) / max(time.perf_counter() - t_start, 1e-9)
+            if logger is not None and state["frames"] >= next_log:
+                _log_train(logger, state, metrics, fps)
+                next_log += int(cfg.logger.log_every_frames)
+            bar.update(n)
+            bar.set_postfix(fps=f"{fps:.0f}", success=_fmt(state["last_success"]),
+                            eval=_fmt(state["last_eval"]), refresh=False)
+            _write_json(run_dir / "progress.json", {"frames": state["frames"], "updates": state["updates"],
+                                                    "frames_per_s": round(fps, 2)})
+            runner.save(state["frames"])
+        final = None
+        if evaluator is not None:
+            while evaluator.pending:  # the round in flight, then one round on the final weights
+                res = evaluator.wait(timeout=600)
+                if res is not None:
+                    _log_eval(logger, res)
+            if evaluator.trigger(agents.actor, state["frames"]):
+                final = evaluator.wait(timeout=3600)
+                if final is not None:
+                    _log_eval(logger, final)
+                    state["last_eval"] = final["mean_success_rate"]
+        runner.save(state["frames"], force=True)
+        save_policy(run_dir / "policy.pt", agents.actor, spec,
+                    meta={"frames": state["frames"], "updates": state["updates"], "env": cfg_container["env"]})
+        summary = {"frames": state["frames"], "updates": state["updates"], "final_eval": final,
+                   "run_dir": str(run_dir)}
+        _write_json(run_dir / "summary.json", summary)
+        return summary
+    finally:
+        bar.close()
+        if collector is not None:
+            collector.shutdown(raise_on_error=False) if isinstance(collector, MultiSyncCollector) \
+                else collector.shutdown()
+        if evaluator is not None:
+            evaluator.shutdown()
+        if logger is not None:
+            logger.shutdown()
+        restore_wandb_mode(saved_mode)
+
+
+def _fmt(x) -> str:
+    return "-" if x is None else f"{x:.2f}"
+
+
+def _log_train(logger, state: dict, metrics: dict, fps: float) -> None:
+    step = state["frames"]
+    logger.log_scalar("train/frames_per_s", fps, step=step)
+    logger.log_scalar("train/updates", state["updates"], step=step)
+    if state["last_success"] is not None:
+        logger.log_scalar("train/episode_success", state["last_success"], step=step)
+    for key, val in metrics.items():
+        for i, v in enumerate(val.reshape(-1).tolist()):
+            logger.log_scalar(f"train/auv{i + 1}/{key}", v, step=step)
+
+
+def _log_eval(logger, res: dict) -> None:
+    if logger is None:
+        return
+    step = res["frames"]
+    logger.log_scalar("eval/mean_success_rate", res["mean_success_rate"], step=step)
+    for i, a in enumerate(res["per_agent"]):
+        for k in ("success_rate", "collisions", "mean_vertical_error", "mean_lateral_error", "pipe_in_view",
+                  "mean_steps"):
+            logger.log_scalar(f"eval/auv{i + 1}/{k}", a[k], step=step)
+    log_table = getattr(logger, "log_eval_table", None)
+    if callable(log_table):
+        log_table(res)
+
+
+def resolve_resume(path: str | Path) -> Path:
+    """RUN_DIR (or its checkpoints/, or one checkpoint) -> the checkpoint to restore; CheckpointError if none."""
+    from torchrl.checkpoint import resolve_checkpoint_path
+
+    p = Path(path)
+    for cand in (p / "checkpoints", p):
+        try:
+            found = resolve_checkpoint_path(cand)
+        except (FileNotFoundError, NotADirectoryError, OSError):
+            continue
+        try:
+            Checkpoint.manifest(found)
+        except Exception as exc:
+            raise CheckpointError(f"checkpoint {found} is corrupt: {exc}") from None
+        return found
+    raise CheckpointError(f"no checkpoint found to resume from at {p} (expected {p / 'checkpoints'})")
+
+
+__all__ = ["train", "resolve_resume", "make_agents", "net_spec", "asdict", "build_env"]

@@ -146,6 +146,10 @@ class RomsData:
         self.vtransform, self.hc = int(vt), hc
         if self.vtransform not in (1, 2):
             raise OceanDataError(f"{path}: Vtransform must be 1 or 2, got {self.vtransform}")
+        if self.vtransform == 1 and self.hc > float(self.h[self.mask].min()):
+            raise OceanDataError(
+                f"{path}: Vtransform 1 needs hc <= min(h), got hc={self.hc}, min(h)={self.h[self.mask].min()}"
+            )
         self.s_rho, self.s_w = s_levels(self.n, "rho"), s_levels(self.n, "w")
         if "s_rho" in ds.variables:
             self.s_rho = _filled(ds["s_rho"][...])
@@ -246,7 +250,7 @@ class RomsData:
             if self.time_outside == "error":
                 raise OutOfDomainError(
                     f"{self.name}: time {t} s is outside the data span [{t0}, {t1}] s ({self.time_units}); "
-                    "set current.time_outside=clamp or periodic to allow it"
+                    "time_outside=clamp or periodic (current.time_outside, --time-outside) allows it"
                 )
             t = min(max(t, t0), t1) if self.time_outside == "clamp" else t0 + (t - t0) % (t1 - t0 or 1.0)
         k = int(np.searchsorted(self.time, t, side="right")) - 1
@@ -322,7 +326,7 @@ class RomsData:
             raise OutOfDomainError(
                 f"{self.name}: point lon={np.atleast_1d(lon)[bad]:.5f}, lat={np.atleast_1d(lat)[bad]:.5f} is outside "
                 f"the ROMS grid (lon {self.lon.min():.4f}..{self.lon.max():.4f}, lat {self.lat.min():.4f}.."
-                f"{self.lat.max():.4f}); set current.space_outside=clamp to allow it"
+                f"{self.lat.max():.4f}); space_outside=clamp (current.space_outside) allows it"
             )
         if strict_land:
             land = ~self.mask[np.rint(fj).astype(int), np.rint(fi).astype(int)]

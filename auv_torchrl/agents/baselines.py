@@ -23,9 +23,9 @@ _ACTION_OF = np.array([[5, 4], [3, 2], [1, 0]])  # [axis, sign>0]
 
 def _action_dtype(env) -> torch.dtype:
     if env is None:
-        return torch.bool  # torchrl's OneHot default
+        return torch.int64  # the env's one-hot action dtype
     spec = env.full_action_spec[ACTION_KEY] if ACTION_KEY in env.full_action_spec.keys(True) else None
-    return spec.dtype if spec is not None else torch.bool
+    return spec.dtype if spec is not None else torch.int64
 
 
 def _one_hot(index: np.ndarray, dtype: torch.dtype, device) -> torch.Tensor:
@@ -38,7 +38,7 @@ def _one_hot(index: np.ndarray, dtype: torch.dtype, device) -> torch.Tensor:
 class RandomPolicy(TensorDictModuleBase):
     """Uniform random moves, one per AUV per step, from its own seeded numpy generator."""
 
-    def __init__(self, seed: int | None = None, dtype: torch.dtype = torch.bool):
+    def __init__(self, seed: int | None = None, dtype: torch.dtype = torch.int64):
         super().__init__()
         self.in_keys = [POSITION_KEY]
         self.out_keys = [ACTION_KEY]
@@ -77,7 +77,7 @@ class LOSPolicy(TensorDictModuleBase):
                  linear_damping=(20.0, 60.0, 60.0), quadratic_damping=(8.0, 200.0, 200.0),
                  control_dt: float = 0.5, lookahead: float = 3.0, sigma: float = 0.3,
                  kp_v: float = 0.8, ki_v: float = 0.05, kd_v: float = 0.4, y_int_max: float = 3.0,
-                 jump: float = 4.0, dtype: torch.dtype = torch.bool):
+                 jump: float = 4.0, dtype: torch.dtype = torch.int64):
         super().__init__()
         self.in_keys = [("agents", "info", "lateral_error"), ("agents", "info", "vertical_error"),
                         ("agents", "info", "path_heading"), ("agents", "observation", "pose"),

@@ -157,7 +157,6 @@ class AUVPipelineEnv(EnvBase):
         return self.task._cams.render_overview(physics, height, width, pos.mean(0), math.degrees(heading))
 
     def close(self, *, raise_if_closed: bool = True):
-        if getattr(self, "_env", None) is not None and self.task._cams is not None:
-            self.task._cams.close()
-            self.task._cams = None
+        if getattr(self, "_env", None) is not None:
+            self.task.close()
         return super().close(raise_if_closed=raise_if_closed)

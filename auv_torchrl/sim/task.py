@@ -302,6 +302,13 @@ class PipelineTask(composer.Task):
     def should_terminate_episode(self, physics):
         return bool(self.done.all())
 
+    def close(self) -> None:
+        """Free the cameras' GL contexts (the composer env does not know about them)."""
+        if self._cams is not None:
+            self._cams.close()
+            self._cams = None
+        self._bound = None
+
     def status(self) -> dict[str, np.ndarray]:
         """Per-AUV arrays [N] of the last step (or of the reset): see STATUS_KEYS and docs/SIM.md."""
         return {k: np.array(v, copy=True) for k, v in self._status.items()}

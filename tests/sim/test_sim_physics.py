@@ -1,0 +1,79 @@
+"""Hydrodynamics on the real composer task: drift with the current, cruise speed, bounded attitude."""
+
+import numpy as np
+import pytest
+from sim_tools import WIDE, hold, velocities
+
+
+@pytest.mark.parametrize("intensity,direction", [(0.5, 90.0), (1.0, 45.0), (0.75, 0.0)])
+def test_unpowered_auv_drifts_with_the_current(make, intensity, direction):
+    env, _ = make(
+        [
+            "current=uniform",
+            f"current.intensity={intensity}",
+            f"current.direction_deg={direction}",
+            "env.pipeline.length=300",
+            *WIDE,
+        ]
+    )
+    env.reset()
+    ts = hold(env, -1, 120)  # coast 40 s
+    v = velocities(env)
+    c = ts.observation["current"]
+    assert np.linalg.norm(c, axis=1) == pytest.approx(intensity, rel=1e-6)
+    err = np.linalg.norm(v - c, axis=1) / np.linalg.norm(c, axis=1)
+    assert (err < 0.05).all(), err
+    assert not env.task.status()["terminated"].any()
+
+
+@pytest.mark.parametrize("cruise", [2.0, 1.25])
+def test_front_in_still_water_reaches_cruise_speed(make, cruise):
+    env, cfg = make(["current=none", f"env.auv.cruise_speed={cruise}", *WIDE, "env.pipeline.length=300"])
+    env.reset()
+    hold(env, 4, 60)  # 30 s
+    speed = np.linalg.norm(velocities(env), axis=1)
+    assert speed == pytest.approx(np.full(cfg.env.n_agents, cruise), rel=0.02)
+
+
+@pytest.mark.parametrize("action,axis,key", [(2, 1, "sway_speed"), (0, 2, "heave_speed")])
+def test_sway_and_heave_reach_their_speeds(make, action, axis, key):
+    env, cfg = make(["current=none", *WIDE])
+    env.reset()
+    hold(env, action, 20)
+    v = velocities(env)
+    speed = np.linalg.norm(v, axis=1)
+    assert speed == pytest.approx(np.full(3, getattr(cfg.env.auv, key)), rel=0.03)
+
+
+def test_attitude_moves_under_current_but_stays_bounded(make):
+    env, _ = make(["current=uniform", "current.intensity=1.0", "current.direction_deg=90", *WIDE])
+    env.reset()
+    rolls = []
+    for k in range(60):
+        ts = env.step(np.full(3, 3 if k % 3 else 4))  # push right against a northward current
+        rolls.append(ts.observation["pose"][:, :2].copy())
+    rp = np.abs(np.array(rolls))
+    assert rp[..., 0].max() > np.radians(0.5)  # the hull heels
+    assert rp.max() < np.radians(20.0)  # and rights itself
+
+
+def test_done_auv_stays_put(make):
+    env, _ = make(["current=uniform", "current.intensity=0.5", "current.direction_deg=90"])
+    env.reset()
+    action = np.array([1, 4, 4])  # AUV 0 dives until it loses the pipe (vertical < min)
+    for _ in range(40):
+        ts = env.step(action)
+        if env.task.status()["terminated"][0]:
+            break
+    st = env.task.status()
+    assert st["terminated"][0] and st["lost"][0] and not st["collision"][0]
+    frozen = ts.observation["position"][0].copy()
+    for _ in range(5):
+        ts = env.step(action)
+        st = env.task.status()
+        if st["terminated"].all():
+            break
+        assert not st["alive"][0]
+        assert ts.reward[0] == 0.0
+        np.testing.assert_array_equal(ts.observation["position"][0], frozen)
+        np.testing.assert_allclose(env.physics.data.qpos[env.task._bound[2][0]][:3], frozen, atol=1e-9)

@@ -1,0 +1,156 @@
+"""PipelineTask semantics on the real composer env: signs, termination, rewards, routes per episode."""
+
+import numpy as np
+import pytest
+from sim_tools import WIDE, hold
+
+from auv_torchrl.sim.reward import letter_terms
+
+
+def test_status_signs_follow_the_moves(make):
+    env, cfg = make(["current=none", *WIDE])
+    env.reset()
+    s0 = env.task.status()
+    assert set(s0) >= {
+        "terminated",
+        "truncated",
+        "success",
+        "collision",
+        "vertical_error",
+        "lateral_error",
+        "progress",
+        "pipe_in_view",
+        "path_heading",
+        "alive",
+    }
+    assert s0["alive"].all() and not s0["terminated"].any()
+    assert np.abs(s0["lateral_error"]).max() <= cfg.env.auv.start_jitter + 1e-9
+    assert s0["pipe_in_view"].all()  # on track, the pipe is in every camera
+    hold(env, 2, 4)  # left
+    s1 = env.task.status()
+    assert (s1["lateral_error"] > s0["lateral_error"] + 1.0).all()
+    hold(env, 0, 3)  # up
+    s2 = env.task.status()
+    assert (s2["vertical_error"] > s1["vertical_error"] + 0.5).all()
+    hold(env, 4, 6)  # front
+    s3 = env.task.status()
+    assert (s3["progress"] > s2["progress"] + 0.015).all()
+
+
+def test_success_at_the_target_ends_the_episode(make):
+    env, cfg = make(["current=none", "env.pipeline.length=20", "env.pipeline.n_bends=0"])
+    env.reset()
+    for _ in range(60):
+        ts = env.step(np.full(3, 4))
+        if ts.last():
+            break
+    st = env.task.status()
+    assert ts.last() and st["success"].all() and st["terminated"].all() and not st["collision"].any()
+    assert (st["progress"] > 0.8).all()
+
+
+def test_time_out_truncates_every_running_auv(make):
+    env, _ = make(["current=none", "env.max_steps=5"])
+    env.reset()
+    ts = hold(env, 4, 5)
+    st = env.task.status()
+    assert ts.last() and st["truncated"].all() and not st["terminated"].any()
+
+
+def test_auvs_that_meet_collide(make):
+    env, _ = make(["current=none", "env.offsets=[-1.0,0.0,3.0]"])
+    env.reset()
+    for _ in range(10):
+        env.step(np.array([2, 3, 4]))  # AUV 0 moves left, AUV 1 right: they meet
+        if env.task.status()["collision"][:2].all():
+            break
+    st = env.task.status()
+    assert st["collision"][:2].all() and st["terminated"][:2].all() and not st["collision"][2]
+
+
+def test_paper_literal_reward_is_constant_zero(make):
+    env, _ = make(
+        ["current=uniform", "current.intensity=0.5", "env.reward=paper_literal", "env.offsets=[-1.0,0.0,1.0]"]
+    )
+    rng = np.random.default_rng(0)
+    seen = []
+    for _ in range(2):
+        ts = env.reset()
+        while not ts.last():
+            ts = env.step(rng.integers(0, 6, size=3))
+            seen.append(ts.reward.copy())
+    seen = np.array(seen)
+    assert len(seen) > 10 and (seen == 0.0).all()
+
+
+def test_shaped_return_telescopes(make):
+    """Over any episode the shaped return is phi_T - phi_0 + w_p (p_T - p_0) + bonuses: bounded shaping."""
+    env, cfg = make(["current=uniform", "current.intensity=0.25", "env.max_steps=60"])
+    w = cfg.env.reward_weights
+    rng = np.random.default_rng(1)
+    env.reset()
+    s0 = env.task.status()
+    total = np.zeros(3)
+    ts = env.reset()
+    s0 = env.task.status()
+    while not ts.last():
+        ts = env.step(np.where(rng.random(3) < 0.6, 4, rng.integers(0, 6, size=3)))
+        total += ts.reward
+    sT = env.task.status()
+
+    def phi(s):
+        r_d, r_t, _ = letter_terms(s["vertical_error"], s["distance_to_target"], s["collision"])
+        return np.clip(r_d + r_t, -1, 1)
+
+    expect = (
+        phi(sT)
+        - phi(s0)
+        + w.progress * (sT["progress"] - s0["progress"])
+        + w.success * sT["success"]
+        + (w.lost * (sT["collision"] | sT["lost"]) - sT["collision"])
+    )
+    np.testing.assert_allclose(total, expect, atol=1e-9)
+    assert np.abs(phi(sT) - phi(s0)).max() <= 2.0
+
+
+def test_route_per_episode_or_fixed(make):
+    env, _ = make(["current=none"])
+    env.reset()
+    a = env.task.route.points.copy()
+    env.reset()
+    assert not np.allclose(a, env.task.route.points)
+    env2, _ = make(["current=none", "env.pipeline.route_seed=7"])
+    env2.reset()
+    b = env2.task.route.points.copy()
+    env2.reset()
+    np.testing.assert_array_equal(b, env2.task.route.points)
+    # the pipe's capsules follow the route
+    seg = env2.physics.bind(env2.task.pipeline.segments).xpos
+    _, lat, _ = env2.task.route.project(seg[:, :2])
+    assert np.abs(lat).max() < 0.05
+
+
+def test_same_seed_same_episode(make):
+    def run(seed):
+        env, _ = make(["current=uniform", "current.intensity=0.5"], seed=seed)
+        rng = np.random.default_rng(5)
+        out = [env.reset().observation["position"].copy()]
+        for _ in range(15):
+            ts = env.step(rng.integers(0, 6, size=3))
+            out.append(
+                np.concatenate([ts.observation["position"], ts.observation["pixels"].reshape(3, -1)], 1)
+            )
+        return out
+
+    a, b, c = run(3), run(3), run(4)
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)
+    assert not np.array_equal(a[0], c[0])
+
+
+@pytest.mark.parametrize("bad", [7, -2])
+def test_out_of_range_action_is_refused(make, bad):
+    env, _ = make(["current=none"])
+    env.reset()
+    with pytest.raises(ValueError, match="0..5"):
+        env.step(np.array([0, bad, 0]))

@@ -16,10 +16,11 @@ import numpy as np
 
 from auv_torchrl.errors import ConfigError
 
-# Jerlov-like coastal water, per metre, (R, G, B): red is absorbed several times faster than blue-green.
-DEFAULT_ATTENUATION = (0.45, 0.12, 0.09)
-DEFAULT_BACKSCATTER = (0.12, 0.15, 0.17)
-DEFAULT_WATER_RGB = (0.04, 0.22, 0.30)
+# Turbid coastal water (a dark object fades out over ~10-15 m, like the env's OpenGL fog), per metre, (R, G, B):
+# red is absorbed ~3x faster than green-blue. The water colour is the env's fog colour.
+DEFAULT_ATTENUATION = (0.40, 0.14, 0.12)
+DEFAULT_BACKSCATTER = (0.14, 0.14, 0.14)
+DEFAULT_WATER_RGB = (0.06, 0.22, 0.26)
 # MuJoCo's default visible groups (mjvOption.geomgroup): 0, 1 and 2.
 DEFAULT_GEOMGROUP = (1, 1, 1, 0, 0, 0)
 _FAR = 1e30  # stands in for the infinite distance of a miss in the float32 shading
@@ -70,12 +71,81 @@ def _texture_mean(model: mujoco.MjModel, mat: int) -> np.ndarray:
     return texels.mean(axis=0) / 255.0
 
 
+_FLAT_TYPES = {
+    int(t)
+    for t in (
+        mujoco.mjtGeom.mjGEOM_PLANE,
+        mujoco.mjtGeom.mjGEOM_SPHERE,
+        mujoco.mjtGeom.mjGEOM_CAPSULE,
+        mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+        mujoco.mjtGeom.mjGEOM_CYLINDER,
+        mujoco.mjtGeom.mjGEOM_BOX,
+    )
+}
+
+
+def ray_visible_geoms(model: mujoco.MjModel, geomgroup, flg_static: bool, bodyexclude: int) -> np.ndarray:
+    """Ids of the geoms mj_multiRay may hit with these arguments (its ray_eliminate rule)."""
+    keep = model.geom_bodyid != bodyexclude
+    mat = model.geom_matid
+    alpha = model.geom_rgba[:, 3].copy()
+    alpha[mat >= 0] = model.mat_rgba[mat[mat >= 0], 3]
+    keep &= alpha != 0
+    if not flg_static:
+        keep &= model.body_weldid[model.geom_bodyid] != 0
+    if geomgroup is not None:
+        keep &= np.asarray(geomgroup, dtype=bool)[np.clip(model.geom_group, 0, mujoco.mjNGROUP - 1)]
+    return np.flatnonzero(keep).astype(np.int32)
+
+
+class FlatScene:
+    """The geoms a camera can hit, copied once into a private one-body model; their poses are synced per cast.
+
+    mj_multiRay tests every body's bounding sphere for every ray, so a scene of many small bodies (a pipe of
+    50 capsule bodies) costs ~6 ns per body per ray. Here all geoms sit in the world body; `sync` copies their
+    world poses (geom_xpos/xmat) from the simulation's data, so hits equal mj_multiRay on the full model.
+    An infinite plane in group 5 (never cast against) keeps the world body's bounding box unbounded.
+    """
+
+    def __init__(self, model: mujoco.MjModel, geom_ids: np.ndarray):
+        spec = mujoco.MjSpec()
+        for g in geom_ids:
+            spec.worldbody.add_geom(
+                type=mujoco.mjtGeom(int(model.geom_type[g])),
+                size=model.geom_size[g].copy(),
+                group=0,
+                rgba=[1.0, 1.0, 1.0, 1.0],
+            )  # contype stays 1: MuJoCo builds the bounding volumes that mj_multiRay culls with only then
+        spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0], group=5)
+        self.model = spec.compile()
+        # the ray cutoff drops geoms by bounding sphere; older MuJoCo gives a plane radius 0, so make it huge
+        planes = self.model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
+        self.model.geom_rbound[planes] = 1e10
+        self.data = mujoco.MjData(self.model)
+        self.geom_ids = np.asarray(geom_ids, dtype=np.int32)
+        self.to_full = np.append(self.geom_ids, -1).astype(np.int32)  # private id -> model id; -1 stays -1
+        n = len(self.geom_ids)
+        self._xpos = self.data.geom_xpos[:n]
+        self._xmat = self.data.geom_xmat[:n]
+        self.geomgroup = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)
+
+    @staticmethod
+    def supports(model: mujoco.MjModel, geom_ids: np.ndarray) -> bool:
+        return all(int(t) in _FLAT_TYPES for t in model.geom_type[geom_ids])
+
+    def sync(self, data: mujoco.MjData) -> None:
+        np.take(data.geom_xpos, self.geom_ids, axis=0, out=self._xpos)
+        np.take(data.geom_xmat, self.geom_ids, axis=0, out=self._xmat)
+
+
 class RaycastCamera:
     """Per-pixel ray-cast camera for one named MuJoCo camera; `render(data)` -> uint8 [H, W, 3].
 
     After each `render` (or `cast`), `geom_ids` [H, W] int32 holds the hit geom per pixel (-1: miss) and
     `depth` [H, W] the distance along each ray (inf: miss). `exclude_body_id` is the AUV's own body: its geoms
-    are never hit (mj_multiRay bodyexclude). `noise_std` (in 0..1 intensity) adds Gaussian sensor noise from
+    are never hit (mj_multiRay bodyexclude). With `flatten` (default) the rays go into a `FlatScene` copy of
+    the hittable geoms (same hits, much faster with many bodies); geom visibility (group, rgba alpha) is read
+    once at construction. `noise_std` (in 0..1 intensity) adds Gaussian sensor noise from
     a numpy Generator seeded by `seed`; it is 0 (off, deterministic) by default.
     """
 
@@ -94,9 +164,10 @@ class RaycastCamera:
         ambient: float = 0.35,
         noise_std: float = 0.0,
         seed: int | None = None,
-        max_distance: float = 1e3,
+        max_distance: float | None = None,
         geomgroup=DEFAULT_GEOMGROUP,
         flg_static: bool = True,
+        flatten: bool = True,
     ):
         self.model = model
         self.cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera_name)
@@ -118,11 +189,15 @@ class RaycastCamera:
         if self.noise_std < 0 or not 0.0 <= self.ambient <= 1.0:
             raise ConfigError("raycast camera: noise_std must be >= 0 and ambient in [0, 1]")
         self.rng = np.random.default_rng(seed)
-        self.max_distance = float(max_distance)
+        self.max_distance = float(self.visibility() if max_distance is None else max_distance)
         self.geomgroup = np.asarray(geomgroup, dtype=np.uint8)
         self.flg_static = bool(flg_static)
         self._light_dir = None if light_dir is None else _unit(light_dir)
         self._light_id = _first_directional_light(model)
+        visible = ray_visible_geoms(model, self.geomgroup, self.flg_static, self.exclude_body_id)
+        self.flat = FlatScene(model, visible) if flatten and FlatScene.supports(model, visible) else None
+        has_plane = bool(np.any(model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE))
+        self._direct_cutoff = 1e10 if has_plane else self.max_distance  # see FlatScene on plane radii
 
         n = self.height * self.width
         self._dirs_cam = camera_ray_directions(self.height, self.width, self.fovy)
@@ -137,12 +212,34 @@ class RaycastCamera:
         self._colour = np.ascontiguousarray(255.0 * geom_colours(model).T, dtype=f32)  # [3, ngeom + 1]
         self._neg_coef = -np.concatenate([self.attenuation, self.backscatter]).astype(f32)[:, None]
         self._water255 = (255.0 * self.water_rgb).astype(f32)[:, None]
+        self._water_half = self._water255 + f32(0.5)
+        self._clear_channel = bool(np.any(self.backscatter == 0))
         self._shade = np.empty(n)
         self._shade32 = np.empty(n, dtype=f32)
+        # a light fixed in the world (or given) is read once; one on a moving body at every render
+        self._neg_light = np.array([0.0, 0.0, 1.0])
+        self._light_fixed = True
+        if self._light_dir is not None:
+            self._neg_light = -self._light_dir
+        elif self._light_id >= 0:
+            lid = self._light_id
+            if model.light_bodyid[lid] == 0 and model.light_mode[lid] == mujoco.mjtCamLight.mjCAMLIGHT_FIXED:
+                self._neg_light = -_unit(model.light_dir[lid])
+            else:
+                self._light_fixed = None
         self._dist32 = np.empty(n, dtype=f32)
         self._expo = np.empty((6, n), dtype=f32)
         self._rgb = np.empty((3, n), dtype=f32)
         self._tmp = np.empty((3, n), dtype=f32)
+
+    def visibility(self) -> float:
+        """Distance (m) beyond which a surface changes no pixel by half a grey level: the ray cutoff.
+
+        Both exp(-c d) * 255 and the missing backscatter water * exp(-b d) * 255 are below 0.5 there."""
+        c, b = self.attenuation.min(), self.backscatter.min()
+        if c <= 0 or b <= 0:
+            return 1e6  # clear water in some channel: everything stays visible
+        return float(max(np.log(510.0) / c, np.log(510.0 * max(self.water_rgb.max(), 1e-6)) / b, 1e-3))
 
     def reseed(self, seed: int | None) -> None:
         self.rng = np.random.default_rng(seed)
@@ -151,20 +248,20 @@ class RaycastCamera:
         """Cast the rays from the camera's current pose; returns `geom_ids` [H, W] (-1 where nothing is hit)."""
         rot = data.cam_xmat[self.cam_id].reshape(3, 3)
         np.matmul(self._dirs_cam, rot.T, out=self._vec)
+        pnt, vec = data.cam_xpos[self.cam_id], self._vec.reshape(-1)
+        flat = self.flat
+        if flat is None:
+            args = (self.model, data, pnt, vec, self.geomgroup, self.flg_static, self.exclude_body_id)
+            cutoff = self._direct_cutoff
+        else:
+            flat.sync(data)
+            args = (flat.model, flat.data, pnt, vec, flat.geomgroup, True, -1)
+            cutoff = self.max_distance
         mujoco.mj_multiRay(
-            self.model,
-            data,
-            data.cam_xpos[self.cam_id],
-            self._vec.reshape(-1),
-            self.geomgroup,
-            self.flg_static,
-            self.exclude_body_id,
-            self._geomid,
-            self._dist,
-            self._normal.reshape(-1),
-            self._geomid.size,
-            self.max_distance,
+            *args, self._geomid, self._dist, self._normal.reshape(-1), self._geomid.size, cutoff
         )
+        if flat is not None:
+            np.take(flat.to_full, self._geomid, out=self._geomid)
         self._dist[self._geomid < 0] = np.inf
         return self.geom_ids
 
@@ -179,25 +276,27 @@ class RaycastCamera:
     def render(self, data: mujoco.MjData) -> np.ndarray:
         """Cast and shade; a new uint8 [H, W, 3] image."""
         self.cast(data)
-        shade, rgb, expo, tmp = self._shade, self._rgb, self._expo, self._tmp
+        rgb, expo, tmp, shade = self._rgb, self._expo, self._tmp, self._shade32
         # Lambert: ambient + (1 - ambient) * max(0, n . -l); unit normals keep it <= 1
-        np.matmul(self._normal, -self.light_direction(data), out=shade)
-        np.maximum(shade, 0.0, out=shade)
+        if self._light_fixed is None:
+            np.negative(self.light_direction(data), out=self._neg_light)
+        np.matmul(self._normal, self._neg_light, out=self._shade)
+        np.maximum(self._shade, 0.0, out=shade)
         shade *= 1.0 - self.ambient
         shade += self.ambient
-        np.copyto(self._shade32, shade, casting="same_kind")
         np.minimum(self._dist, _FAR, out=self._dist32)  # finite, so that 0 * d stays 0 in clear water
         # exp(-c d) (rows 0-2) and exp(-b d) (rows 3-5)
         np.multiply(self._neg_coef, self._dist32, out=expo)
         np.exp(expo, out=expo)
         np.take(self._colour, self._geomid, axis=1, out=rgb)  # a miss (-1) takes the last, black column
-        rgb *= self._shade32
+        rgb *= shade
         rgb *= expo[:3]
         # + water * (1 - exp(-b d)), and +0.5 to round on the uint8 cast
         np.multiply(expo[3:], self._water255, out=tmp)
         rgb -= tmp
-        rgb += self._water255 + 0.5
-        np.copyto(rgb, self._water255 + 0.5, where=self._geomid < 0)  # a miss is open water
+        rgb += self._water_half
+        if self._clear_channel:  # b = 0 somewhere: a miss would come out black, but it is open water
+            np.copyto(rgb, self._water_half, where=self._geomid < 0)
         if self.noise_std > 0.0:
             rgb += self.rng.normal(0.0, 255.0 * self.noise_std, size=rgb.shape).astype(np.float32)
             np.maximum(rgb, 0.0, out=rgb)

@@ -209,3 +209,108 @@ def test_bench_camera_reports_both_backends():
     assert res["speedup_raycast_vs_opengl"] == pytest.approx(
         res["opengl_ms_per_image"] / res["raycast_ms_per_image"], rel=0.01
     )
+
+
+def test_flat_scene_hits_equal_mj_multiray_on_the_full_model(scene):
+    """The private one-body copy (speed) returns the same geoms, distances and normals as the full model."""
+    model, data = scene
+    auv = _body(model, "auv0")
+    flat = RaycastCamera(model, "cam0", 32, exclude_body_id=auv)
+    full = RaycastCamera(model, "cam0", 32, exclude_body_id=auv, flatten=False)
+    assert flat.flat is not None and full.flat is None
+    poses = random_poses(np.random.default_rng(3), 10)
+    poses.append((np.array([48.0, -5.0, 3.0]), np.array([1.0, 0, 0, 0])))  # far from every geom's origin
+    for pos, quat in poses:
+        _set_pose(model, data, pos, quat)
+        data.mocap_pos[1] = pos + [4.0, 0.0, -0.5]  # another AUV right ahead, in view
+        mujoco.mj_forward(model, data)
+        a, b = flat.cast(data).copy(), full.cast(data).copy()
+        np.testing.assert_array_equal(a, b)
+        np.testing.assert_allclose(flat.depth, full.depth, rtol=1e-12)
+        np.testing.assert_array_equal(flat.render(data), full.render(data))
+    assert (a == _geom(model, "seabed")).any()  # the last, far pose still sees the seabed
+    data.mocap_pos[1] = [-37.0, 0.0, 2.0]
+
+
+# ---- the real task (auv_torchrl.sim) ----------------------------------------------------------------
+
+
+def _task_env(overrides=()):
+    from auv_torchrl.config import compose
+    from auv_torchrl.ocean import make_current_field
+    from auv_torchrl.sim import episode_duration, make_composer_env, operating_box
+
+    cfg = compose(["current=none", *overrides])
+    field = make_current_field(cfg.current, box=operating_box(cfg.env), duration_s=episode_duration(cfg.env))
+    return make_composer_env(cfg.env, field, seed=0), cfg
+
+
+def _place_auv(env, i, pos, yaw, roll=0.0, pitch=0.0):
+    physics = env.physics
+    joint = physics.model.body_jntadr[physics.model.body_parentid[_auv_body(env, i)]]
+    adr = physics.model.jnt_qposadr[joint]
+    quat = np.empty(4)
+    mujoco.mju_euler2Quat(quat, np.array([roll, pitch, yaw]), "xyz")
+    physics.data.qpos[adr : adr + 7] = [*pos, *quat]
+    physics.forward()
+
+
+def _auv_body(env, i):
+    return env.physics.bind(env.task.auvs[i].body).element_id
+
+
+@pytest.mark.parametrize("size", [32, 64])
+def test_real_task_pipe_mask_matches_opengl(size):
+    """In the composer task, at random AUV poses around the route: pipe IoU >= 0.8 vs the task's OpenGL."""
+    env, cfg = _task_env([f"env.camera.size={size}"])
+    try:
+        env.reset()
+        physics, task = env.physics, env.task
+        model, data = physics.model.ptr, physics.data.ptr
+        pipe = np.array([g for g in range(model.ngeom) if model.geom(g).name.startswith("pipeline/pipe")])
+        assert len(pipe) >= 10
+        renderer = mujoco.Renderer(model, size, size)  # buffer and quality as the task set them
+        renderer.enable_segmentation_rendering()
+        cam = RaycastCamera(model, task.camera_names[0], size, cfg.env.camera.fovy, _auv_body(env, 0))
+        rng = np.random.default_rng(11)
+        ious = []
+        for _ in range(30):
+            s = rng.uniform(0.0, task.route.length)
+            xy = task.route.offset_point(s, rng.uniform(-2.5, 2.5))
+            z = cfg.env.pipeline.diameter + rng.uniform(1.0, 4.0)
+            yaw = float(task.route.heading_at(s)) + np.radians(rng.uniform(-35, 35))
+            roll, pitch = np.radians(rng.uniform(-10, 10, size=2))
+            _place_auv(env, 0, [*xy, z], yaw, roll, pitch)
+            gl = _opengl_geom_ids(renderer, data, task.camera_names[0])
+            ray = cam.cast(data)
+            gl_pipe, ray_pipe = np.isin(gl, pipe), np.isin(ray, pipe)
+            if gl_pipe.sum() >= 0.01 * size * size:
+                ious.append(_iou(gl_pipe, ray_pipe))
+        renderer.close()
+    finally:
+        env.task.close()
+        env.close()
+    assert len(ious) >= 20, f"pipe in view at only {len(ious)} of 30 poses"
+    assert min(ious) >= 0.8, np.round(ious, 3)
+
+
+def test_task_renders_pixels_with_the_raycast_backend():
+    env, cfg = _task_env(["env.camera.backend=raycast", "env.camera.size=32"])
+    try:
+        ts = env.reset()
+        pix = ts.observation["pixels"]
+        assert pix.dtype == np.uint8 and pix.shape == (cfg.env.n_agents, 32, 32, 3)
+        for _ in range(3):
+            ts = env.step(np.full(cfg.env.n_agents, 4))
+        pix = ts.observation["pixels"]
+        # each AUV's image is its own camera's ray-cast render at this state, with the pipe in it
+        physics, task = env.physics, env.task
+        model = physics.model.ptr
+        pipe = [g for g in range(model.ngeom) if model.geom(g).name.startswith("pipeline/pipe")]
+        for i, name in enumerate(task.camera_names):
+            cam = RaycastCamera(model, name, 32, cfg.env.camera.fovy, _auv_body(env, i))
+            np.testing.assert_array_equal(pix[i], cam.render(physics.data.ptr))
+            assert np.isin(cam.geom_ids, pipe).sum() > 20
+    finally:
+        env.task.close()
+        env.close()

@@ -377,6 +377,7 @@ class RomsData:
                 hab_p = np.maximum(z + h, 0.0)
                 hab_b = np.maximum(zr[0] + h, 2 * self.z0)
                 fac = np.log(np.maximum(hab_p, self.z0) / self.z0) / np.log(hab_b / self.z0)
+                fac[hab_p <= self.z0 * (1 + 1e-9)] = 0.0  # no slip below the roughness length
             else:
                 fac = np.ones_like(z)
             out[below, 0] = cols_u[0, below] * fac[below]

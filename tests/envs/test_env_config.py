@@ -1,0 +1,31 @@
+"""Invalid configs fail with one ConfigError naming the setting, before any simulation starts."""
+
+import pytest
+
+from auv_torchrl.envs import make_env
+from auv_torchrl.errors import ConfigError
+
+
+@pytest.mark.parametrize(
+    "override,word",
+    [
+        (["env.n_agents=0"], "n_agents"),
+        (["env.offsets=[0.0,0.1,3.0]"], "overlap"),
+        (["env.n_agents=2"], "offsets"),
+        (["env.camera.size=0"], "camera.size"),
+        (["current.intensity=-0.5"], "intensity"),
+        (["env.reward=dense"], "env.reward"),
+        (["env.camera.backend=vulkan"], "backend"),
+        (["env.thresholds.min_vertical=3.0"], "min_vertical"),
+        (["env.physics_dt=0.03"], "physics_dt"),
+    ],
+)
+def test_bad_config_is_named(override, word, monkeypatch):
+    import auv_torchrl.sim.task as task
+
+    def boom(*a, **k):
+        raise AssertionError("simulation started before the config was checked")
+
+    monkeypatch.setattr(task.PipelineTask, "__init__", boom)
+    with pytest.raises(ConfigError, match=word.replace(".", r"\.")):
+        make_env(override)

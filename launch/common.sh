@@ -3,6 +3,9 @@
 #   SEEDS        training seeds, comma-separated                    default 0
 #   FRAMES       collector.total_frames per run (empty: the recipe's default)
 #   EPISODES     evaluation episodes per (policy, intensity, seed)  default 150
+#   TRAIN_EVAL_EPISODES, EVAL_EVERY  the training-time learning-curve evaluator (eval.episodes,
+#                eval.every_frames of auv-train; empty: the recipe's defaults). Table 1 cells come from the
+#                separate EPISODES-episode auv-eval of each run's final policy.pt, never from these.
 #   LAUNCHER     basic | local_parallel (joblib) | slurm (submitit)  default basic
 #   AUV_N_JOBS   jobs at once with LAUNCHER=local_parallel          default 2
 #   LOGGER       csv | tensorboard | wandb                          default csv
@@ -31,6 +34,8 @@ LOGGER="${LOGGER:-csv}"
 BASELINES="${BASELINES:-1}"
 REPORT="${REPORT:-1}"
 VIDEO="${VIDEO:-0}"
+TRAIN_EVAL_EPISODES="${TRAIN_EVAL_EPISODES:-}"
+EVAL_EVERY="${EVAL_EVERY:-}"
 
 TRAIN_ARGS=("$@")
 EVAL_ARGS=()
@@ -46,8 +51,10 @@ case "$LAUNCHER" in  # the hydra/launcher choice; basic is Hydra's sequential de
 esac
 
 train_common() {  # overrides every training job of a sweep gets
-  local out=("logger=$LOGGER" "eval.episodes=$EPISODES")
+  local out=("logger=$LOGGER")
   [[ -n "$FRAMES" ]] && out+=("collector.total_frames=$FRAMES")
+  [[ -n "$TRAIN_EVAL_EPISODES" ]] && out+=("eval.episodes=$TRAIN_EVAL_EPISODES")
+  [[ -n "$EVAL_EVERY" ]] && out+=("eval.every_frames=$EVAL_EVERY")
   [[ "$LOGGER" == wandb ]] && out+=("logger.group=$GROUP")
   printf '%s\n' "${out[@]}"
 }

@@ -15,7 +15,7 @@ START=$(date +%s)
 
 mapfile -t COMMON < <(train_common)
 "$BIN/auv-train" -m "current.intensity_range=$RANGE" "seed=$SEEDS" "${COMMON[@]}" "$LAUNCH_ARG" \
-  "hydra.sweep.dir=$SWEEP_DIR/train" 'hydra.sweep.subdir=dr_s${seed}' eval.output=null \
+  "hydra.sweep.dir=$SWEEP_DIR/train" 'hydra.sweep.subdir=dr_s${seed}' \
   ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"}
 
 IFS=, read -r -a LEVELS <<< "$INTENSITIES"

@@ -16,7 +16,8 @@ mapfile -t COMMON < <(train_common)
 "$BIN/auv-train" -m "current.intensity=$INTENSITIES" "seed=$SEEDS" "${COMMON[@]}" \
   "$LAUNCH_ARG" hydra/output=table1 "hydra.sweep.dir=$SWEEP_DIR/train" ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"}
 
-# each job's evaluation at its own intensity, unless auv-train already wrote it (eval.output)
+# each job's evaluation at its own intensity (auv-train's own evaluator only writes the learning curve,
+# eval/step_<frames>.json); an eval.json already there (a rerun) is kept
 for job in "$SWEEP_DIR"/train/*/; do
   job="${job%/}"
   [[ -f "$job/policy.pt" ]] || { echo "table1: $job has no policy.pt (training failed?)" >&2; exit 2; }

@@ -7,6 +7,7 @@ rendered into a temporary dir beside --out and moved into place only when all of
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import sys
 import tempfile
@@ -14,6 +15,9 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from auv_torchrl.errors import AUVTorchRLError
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # --video renders off-screen
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 from auv_torchrl.report.results import BASELINES, Inputs, collect
 from auv_torchrl.report.table import (
     Table,

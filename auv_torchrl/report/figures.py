@@ -117,7 +117,7 @@ def trajectories_figure(examples: list[EvalResult]) -> Figure:
         top.set_xlabel("x east (m)")
         top.set_ylabel("y north (m)")
         seed = "" if r.seed is None else f", seed {r.seed}"
-        top.set_title(f"{r.label}, {r.intensity:g} m/s{seed}: top view")
+        top.set_title(f"{r.label}, {r.intensity:.2f} m/s{seed}: top view")
         side.set_xlabel("distance along the pipeline (m)" if has_route else "x east (m)")
         side.set_ylabel("z up (m)")
         side.set_title("side view" if route is not None else "side view (route not recorded)")
@@ -131,7 +131,8 @@ def learning_curve_figure(curves: dict[Path, list[EvalResult]]) -> Figure:
     for pts in curves.values():
         r0 = pts[0]
         cur = (r0.train_cfg or {}).get("current") or {}
-        key = (r0.label, float(cur.get("intensity", r0.intensity)) if r0.label != "sac-robust" else -1.0)
+        robust = r0.label == "sac-robust" or r0.intensity_range is not None
+        key = (r0.label, -1.0 if robust else float(cur.get("intensity", r0.intensity)))
         groups.setdefault(key, []).append(pts)
     keys = sorted(groups)
     fig, axes = plt.subplots(
@@ -143,12 +144,22 @@ def learning_curve_figure(curves: dict[Path, list[EvalResult]]) -> Figure:
         na = runs[0][0].n_agents
         for a in range(na):
             c = AGENT_COLORS[a % len(AGENT_COLORS)]
+            if len(runs) == 1 or not frames:  # one line per run when the seeds share no eval step
+                for k, pts in enumerate(runs):
+                    ys = [100 * p.successes[a] / p.episodes for p in pts]
+                    ax.plot(
+                        [p.frames for p in pts],
+                        ys,
+                        marker=".",
+                        color=c,
+                        label=f"AUV{a + 1}" if k == 0 else None,
+                    )
+                continue
             ys = np.array(
                 [[100 * p.successes[a] / p.episodes for p in pts if p.frames in frames] for pts in runs]
             )
             ax.plot(frames, ys.mean(0), marker=".", color=c, label=f"AUV{a + 1}")
-            if len(runs) > 1:
-                ax.fill_between(frames, ys.min(0), ys.max(0), color=c, alpha=0.2)
+            ax.fill_between(frames, ys.min(0), ys.max(0), color=c, alpha=0.2)
         label, inten = key
         seeds = f" ({len(runs)} seeds)" if len(runs) > 1 else ""
         where = "domain-randomised" if inten < 0 else f"{inten:g} m/s"

@@ -23,7 +23,7 @@ from auv_torchrl.errors import ReportError
 
 EVAL_KEYS = ("per_agent", "mean_success_rate")
 STEP_RE = re.compile(r"^step_(\d+)\.json$")
-SKIP_DIRS = {"wandb", "__pycache__"}
+SKIP_DIRS = {"wandb", "__pycache__", "checkpoints", "replay", "logs"}  # no eval JSON in these
 BASELINES = ("los", "random")
 
 
@@ -41,6 +41,7 @@ class EvalResult:
     episode_example: dict[str, Any] | None = None
     run_dir: Path | None = None
     train_cfg: dict[str, Any] | None = None
+    intensity_range: list[float] | None = None
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @property
@@ -81,8 +82,11 @@ def _check_example(path: Path, ex: Any, n_agents: int) -> dict[str, Any]:
     return ex
 
 
-def parse_eval(path: Path, data: Any) -> EvalResult:
-    """Validate one eval JSON object; raise ReportError naming the file and the field at fault."""
+def parse_eval(path: Path, data: Any, curve_point: bool = False) -> EvalResult:
+    """Validate one eval JSON object; raise ReportError naming the file and the field at fault.
+
+    curve_point: a training-time eval/step_<frames>.json, whose intensity may be the [lo, hi] range of a
+    domain-randomised run."""
     if not isinstance(data, dict):
         raise _bad(path, f"top level is {type(data).__name__}, expected an object")
     for key in ("policy", "intensity", "episodes", "per_agent", "mean_success_rate"):
@@ -91,6 +95,14 @@ def parse_eval(path: Path, data: Any) -> EvalResult:
     policy, intensity, episodes = data["policy"], data["intensity"], data["episodes"]
     if not isinstance(policy, str) or not policy:
         raise _bad(path, "policy must be a non-empty string")
+    rng = None
+    if isinstance(intensity, list) and len(intensity) == 2 and all(_num(x) for x in intensity):
+        if not curve_point:  # a domain-randomised evaluation: no Table 1 column to put it in
+            raise ReportError(
+                f"{path}: intensity is a range {intensity} (domain-randomised evaluation); Table 1 needs one "
+                "evaluation per fixed intensity (launch/robust.sh evaluates at each)"
+            )
+        rng, intensity = [float(x) for x in intensity], float(sum(intensity) / 2)
     if not _num(intensity) or intensity < 0:
         raise _bad(path, f"intensity must be a number >= 0 (m/s), got {intensity!r}")
     if not isinstance(episodes, int) or isinstance(episodes, bool) or episodes < 1:
@@ -135,6 +147,7 @@ def parse_eval(path: Path, data: Any) -> EvalResult:
         mean_success_rate=float(mean),
         frames=frames,
         episode_example=example,
+        intensity_range=rng,
         raw=data,
     )
 
@@ -246,9 +259,9 @@ def collect(paths: list[str | Path], exclude: list[Path] = ()) -> Inputs:
             data = _read_json(f)
             if f is not root and not (isinstance(data, dict) and any(k in data for k in EVAL_KEYS)):
                 continue  # some other JSON (metadata, logger output): not ours to judge
-            res = parse_eval(f, data)
-            step = STEP_RE.match(f.name)
-            if step and f.parent.name == "eval":
+            step = STEP_RE.match(f.name) if f.parent.name == "eval" else None
+            res = parse_eval(f, data, curve_point=step is not None)
+            if step:
                 run = f.parent.parent
                 res.frames = int(step.group(1))
                 res.run_dir, res.train_cfg = run, load_train_config(run)

@@ -211,5 +211,5 @@ def inputs_markdown(tables: list[Table], base: Path | None) -> str:
                 except ValueError:
                     pass
             seed = "n/a" if r.seed is None else str(r.seed)
-            lines.append(_row([t.label, f"{r.intensity:g}", seed, str(r.episodes), f"`{p}`"]))
+            lines.append(_row([t.label, f"{r.intensity:.2f}", seed, str(r.episodes), f"`{p}`"]))
     return "\n".join(lines)

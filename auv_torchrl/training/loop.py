@@ -150,6 +150,9 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
         if state["frames"] < total:
             collector = make_collector(cfg, agents.actor, cfg_container, state["frames"])
             it = iter(collector)
+            state_pids = [p.pid for p in getattr(collector, "procs", [])]
+        else:
+            state_pids = []
         while state["frames"] < total:
             try:
                 batch = next(it)
@@ -183,7 +186,8 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
             bar.set_postfix(fps=f"{fps:.0f}", success=_fmt(state["last_success"]),
                             eval=_fmt(state["last_eval"]), refresh=False)
             _write_json(run_dir / "progress.json", {"frames": state["frames"], "updates": state["updates"],
-                                                    "frames_per_s": round(fps, 2)})
+                                                    "frames_per_s": round(fps, 2),
+                                                    "collector_pids": state_pids})
             runner.save(state["frames"])
         final = None
         if evaluator is not None:

@@ -1,0 +1,101 @@
+"""Per-agent discrete SAC: the stacked computation equals the per-agent loop; a step lowers the critic loss."""
+
+import pytest
+import torch
+
+from auv_torchrl.agents.networks import LoopAgentNet, StackedAgentNet
+from auv_torchrl.agents.sac import LoopSACAgents, NetSpec, SACAgents
+
+HP = dict(lr=1e-3, gamma=0.98, tau=0.05, alpha_init=0.5, target_entropy=None)
+
+
+@pytest.fixture(scope="module")
+def rollout():
+    """A real env rollout (random moves) reshaped as a replay batch [B]."""
+    from auv_torchrl.envs import make_env
+
+    env = make_env(["env.camera.size=16", "env.max_steps=30"], seed=3)
+    td = env.rollout(40, break_when_any_done=False)
+    env.close()
+    return td
+
+
+def test_stacked_net_equals_loop_net():
+    torch.manual_seed(0)
+    stacked = StackedAgentNet(3, 32)
+    loop = LoopAgentNet(3, 32).copy_from(stacked)
+    px = torch.randint(0, 256, (7, 3, 3, 32, 32), dtype=torch.uint8)
+    vec = [torch.randn(7, 3, 3) for _ in range(3)]
+    a, b = stacked(px, *vec), loop(px, *vec)
+    assert a.shape == (7, 3, 6)
+    torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-5)
+    # agents really have their own parameters
+    assert not torch.allclose(a[:, 0], a[:, 1])
+
+
+def test_stacked_losses_and_updates_equal_per_agent_loop(rollout):
+    torch.manual_seed(1)
+    spec = NetSpec(image_size=16)
+    stacked = SACAgents(spec, **HP)
+    with torch.no_grad():
+        stacked.loss.log_alpha.copy_(torch.tensor([[0.2], [-0.7], [0.4]]))  # distinct temperatures
+    loop = LoopSACAgents(spec, **HP).copy_from(stacked)
+    res = stacked.losses(rollout)
+    for i in range(3):
+        ref = loop.losses(rollout, i)
+        for k, v in ref.items():
+            torch.testing.assert_close(res[k][i], v, rtol=1e-4, atol=1e-5)
+    stacked.update(rollout)
+    loop.update(rollout)
+    res = stacked.losses(rollout)
+    for i in range(3):
+        ref = loop.losses(rollout, i)
+        for k, v in ref.items():
+            torch.testing.assert_close(res[k][i], v, rtol=1e-3, atol=1e-4)
+        torch.testing.assert_close(stacked.loss.log_alpha[i, 0], loop.losses_[i].log_alpha, rtol=1e-5, atol=1e-6)
+
+
+def test_loss_step_lowers_critic_loss_on_fixed_batch(rollout):
+    torch.manual_seed(2)
+    agents = SACAgents(NetSpec(image_size=16), **HP)
+    before = agents.losses(rollout)["loss_qvalue"].detach()
+    for _ in range(3):
+        agents.update(rollout)
+    after = agents.losses(rollout)["loss_qvalue"].detach()
+    assert (after < before).all(), (before, after)
+
+
+def test_rows_of_done_agents_are_not_learned_from(rollout):
+    torch.manual_seed(3)
+    agents = SACAgents(NetSpec(image_size=16), **HP)
+    batch = rollout.clone()
+    alive = batch.get(("agents", "alive")).clone()
+    alive[:, 1] = False  # agent 1 never alive: its losses vanish and its params get no gradient
+    alive[::2, 0] = False
+    batch.set(("agents", "alive"), alive)
+    res = agents.losses(batch)
+    assert float(res["loss_qvalue"][1].detach()) == 0.0 and float(res["loss_actor"][1].detach()) == 0.0
+    # garbage in masked rows changes nothing
+    noisy = batch.clone()
+    noisy.get(("next", "agents", "reward"))[::2, 0] += 1000.0
+    torch.testing.assert_close(agents.losses(noisy)["loss_qvalue"], res["loss_qvalue"])
+
+
+def test_paper_target_entropy_drives_alpha_to_floor(rollout):
+    from auv_torchrl.agents.sac import masked_agent_mean
+
+    agents = SACAgents(NetSpec(image_size=16), lr=0.05, gamma=0.98, tau=0.05, alpha_init=1.0,
+                       target_entropy=-6.0, min_alpha=1e-3)
+    agents.update(rollout)
+    with torch.no_grad():
+        dist = agents.actor.get_dist(rollout.clone(False))
+        log_prob = (dist.probs * dist.logits).sum(-1)  # -entropy per row and agent, as in DiscreteSACLoss
+    mask = rollout.get(("agents", "alive")).squeeze(-1)
+    for _ in range(300):  # the temperature's own update, on the actor's entropy
+        loss = masked_agent_mean(agents.loss._alpha_loss(log_prob), mask).sum()
+        agents.optim_alpha.zero_grad()
+        loss.backward()
+        agents.optim_alpha.step()
+    alpha = agents.loss._alpha.reshape(-1)
+    # entropy of a 6-way categorical is >= 0 > -6: the temperature gradient never changes sign
+    assert (alpha <= 1e-3 * 1.0001).all(), alpha

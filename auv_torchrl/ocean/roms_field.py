@@ -276,7 +276,9 @@ class RomsCurrent(CurrentField):
                 p01 * f1,
                 p11 * f1,
             )
-        return np.matmul(np.array(ws).reshape(n, 1, 16), self._grid[idx].reshape(n, 16, 3)).reshape(n, 3)
+        return np.matmul(np.array(ws).reshape(n, 1, 16), self._grid.take(idx, 0).reshape(n, 16, 3)).reshape(
+            n, 3
+        )
 
     def _interp_many(self, k: int, ft: float, p: np.ndarray) -> np.ndarray:
         q = np.empty((p.shape[0], 3))

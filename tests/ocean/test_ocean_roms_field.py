@@ -174,3 +174,15 @@ def test_depth_reference_anchor_uses_the_anchor_depth():
     assert rock.sum() > 10 and water.sum() > 10
     assert np.median(speed[rock]) == 0.0 and np.all(speed[water] > 0.0)
     assert speed[rock].mean() < 0.1 * speed[water].mean()  # the node grid blurs the rock edge a little
+
+
+def test_intensity_range_from_hydra_override():
+    """Issue 4's sweep override: current.intensity_range=[0.0,1.0] draws per episode on the default field."""
+    cfg = compose(["current.intensity_range=[0.0,1.0]"]).current
+    f = make_current_field(cfg, BOX, DURATION)
+    drawn = []
+    for s in range(4):
+        f.start_episode(np.random.default_rng(s))
+        drawn.append(f.intensity)
+        assert f.strength() == pytest.approx(f.intensity, rel=1e-9)
+    assert all(0.0 <= d <= 1.0 for d in drawn) and len(set(drawn)) == 4

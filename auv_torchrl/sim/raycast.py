@@ -41,6 +41,16 @@ def camera_ray_directions(height: int, width: int, fovy_deg: float) -> np.ndarra
     return dirs / np.linalg.norm(dirs, axis=1, keepdims=True)
 
 
+def frustum_planes(height: int, width: int, fovy_deg: float) -> np.ndarray:
+    """Inward unit normals [4, 3] of the view frustum's side planes in the camera frame (apex at the camera).
+
+    A point q is in view when n . q >= 0 for all four: |q_y| <= -q_z tan(fovy/2), |q_x| <= -q_z tan(fovy/2) W/H."""
+    tv = np.tan(np.deg2rad(fovy_deg) / 2.0)
+    th = tv * width / height
+    n = np.array([[0.0, -1.0, -tv], [0.0, 1.0, -tv], [-1.0, 0.0, -th], [1.0, 0.0, -th]])
+    return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+
 def geom_colours(model: mujoco.MjModel) -> np.ndarray:
     """Linear RGB [ngeom + 1, 3] per geom as MuJoCo's renderer picks it; the extra last row (misses) is 0.
 
@@ -99,43 +109,65 @@ def ray_visible_geoms(model: mujoco.MjModel, geomgroup, flg_static: bool, bodyex
 
 
 class FlatScene:
-    """The geoms a camera can hit, copied once into a private one-body model; their poses are synced per cast.
+    """The geoms a camera can hit, copied once into a private one-body model; the ones in view are synced per cast.
 
-    mj_multiRay tests every body's bounding sphere for every ray, so a scene of many small bodies (a pipe of
-    50 capsule bodies) costs ~6 ns per body per ray. Here all geoms sit in the world body; `sync` copies their
-    world poses (geom_xpos/xmat) from the simulation's data, so hits equal mj_multiRay on the full model.
-    An infinite plane in group 5 (never cast against) keeps the world body's bounding box unbounded.
+    mj_multiRay tests every body's bounding sphere for every ray (~6 ns per body per ray: a pipe of 50 capsule
+    bodies costs more than the rays themselves) and then every geom of a body it enters (~3 ns each). Here all
+    geoms sit in the world body, and before each cast `sync` keeps only those whose bounding sphere meets the
+    camera's view frustum within the cutoff: their rows (type, size, bounding box, radius) go first, the world
+    body's geom count is cut to them, and their world poses are copied from the simulation's data. No ray
+    leaves the frustum, so the hits equal mj_multiRay on the full model (tested). An infinite plane in group 5
+    (never cast against, never kept) holds the world body's bounding box unbounded.
     """
 
     def __init__(self, model: mujoco.MjModel, geom_ids: np.ndarray):
         spec = mujoco.MjSpec()
         for g in geom_ids:
             spec.worldbody.add_geom(
-                type=mujoco.mjtGeom(int(model.geom_type[g])),
-                size=model.geom_size[g].copy(),
-                group=0,
-                rgba=[1.0, 1.0, 1.0, 1.0],
+                type=mujoco.mjtGeom(int(model.geom_type[g])), size=model.geom_size[g].copy(), group=0
             )  # contype stays 1: MuJoCo builds the bounding volumes that mj_multiRay culls with only then
         spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0], group=5)
-        self.model = spec.compile()
-        # the ray cutoff drops geoms by bounding sphere; older MuJoCo gives a plane radius 0, so make it huge
-        planes = self.model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE
-        self.model.geom_rbound[planes] = 1e10
-        self.data = mujoco.MjData(self.model)
+        self.model = m = spec.compile()
+        self.data = mujoco.MjData(m)
         self.geom_ids = np.asarray(geom_ids, dtype=np.int32)
-        self.to_full = np.append(self.geom_ids, -1).astype(np.int32)  # private id -> model id; -1 stays -1
         n = len(self.geom_ids)
-        self._xpos = self.data.geom_xpos[:n]
-        self._xmat = self.data.geom_xmat[:n]
+        # a plane is infinite: never culled (older MuJoCo also drops a radius-0 plane beyond the cutoff)
+        m.geom_rbound[m.geom_type == mujoco.mjtGeom.mjGEOM_PLANE] = 1e10
+        self._rows = {
+            k: getattr(m, k)[:n].copy() for k in ("geom_type", "geom_size", "geom_aabb", "geom_rbound")
+        }
+        self._radius = self._rows["geom_rbound"]
+        self.to_full = np.full(n + 1, -1, dtype=np.int32)  # private id -> model id; a miss (-1) stays -1
+        self.n_kept = n
         self.geomgroup = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)
 
     @staticmethod
     def supports(model: mujoco.MjModel, geom_ids: np.ndarray) -> bool:
         return all(int(t) in _FLAT_TYPES for t in model.geom_type[geom_ids])
 
-    def sync(self, data: mujoco.MjData) -> None:
-        np.take(data.geom_xpos, self.geom_ids, axis=0, out=self._xpos)
-        np.take(data.geom_xmat, self.geom_ids, axis=0, out=self._xmat)
+    def sync(
+        self, data: mujoco.MjData, pnt: np.ndarray, rot: np.ndarray, planes: np.ndarray | None, cutoff: float
+    ) -> None:
+        """Keep the geoms whose bounding sphere meets the frustum (`planes` [4, 3]: inward unit normals of its
+        sides in the camera frame; None keeps all) within `cutoff` of `pnt`, and copy their poses."""
+        m, d = self.model, self.data
+        xpos = data.geom_xpos[self.geom_ids]
+        if planes is None:
+            keep = np.arange(len(self.geom_ids))
+        else:
+            rel = xpos - pnt
+            r = self._radius
+            inside = ((rel @ rot) @ planes.T >= -r[:, None]).all(axis=1)
+            inside &= np.einsum("ij,ij->i", rel, rel) <= (cutoff + r) ** 2
+            keep = np.flatnonzero(inside)
+        k = len(keep)
+        for name, rows in self._rows.items():
+            getattr(m, name)[:k] = rows[keep]
+        m.body_geomnum[0] = k
+        d.geom_xpos[:k] = xpos[keep]
+        d.geom_xmat[:k] = data.geom_xmat[self.geom_ids[keep]]
+        self.to_full[:k] = self.geom_ids[keep]
+        self.n_kept = k
 
 
 class RaycastCamera:
@@ -143,10 +175,12 @@ class RaycastCamera:
 
     After each `render` (or `cast`), `geom_ids` [H, W] int32 holds the hit geom per pixel (-1: miss) and
     `depth` [H, W] the distance along each ray (inf: miss). `exclude_body_id` is the AUV's own body: its geoms
-    are never hit (mj_multiRay bodyexclude). With `flatten` (default) the rays go into a `FlatScene` copy of
-    the hittable geoms (same hits, much faster with many bodies); geom visibility (group, rgba alpha) is read
-    once at construction. `noise_std` (in 0..1 intensity) adds Gaussian sensor noise from
-    a numpy Generator seeded by `seed`; it is 0 (off, deterministic) by default.
+    are never hit (mj_multiRay bodyexclude). A hit beyond `max_distance` (default: `visibility()`, where the
+    water hides a surface to half a grey level) counts as a miss. With `flatten` (default) the rays go into a
+    `FlatScene` copy of the hittable geoms, culled to the view frustum when `cull`: the same hits, several times
+    faster; geom visibility (group, rgba alpha) and sizes are read once, at construction. `noise_std` (0..1
+    intensity units) adds Gaussian sensor noise from a numpy Generator seeded by `seed` (`reseed` resets it);
+    it is 0 by default, and then a render is a pure function of the state.
     """
 
     def __init__(
@@ -168,6 +202,7 @@ class RaycastCamera:
         geomgroup=DEFAULT_GEOMGROUP,
         flg_static: bool = True,
         flatten: bool = True,
+        cull: bool = True,
     ):
         self.model = model
         self.cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera_name)
@@ -196,6 +231,7 @@ class RaycastCamera:
         self._light_id = _first_directional_light(model)
         visible = ray_visible_geoms(model, self.geomgroup, self.flg_static, self.exclude_body_id)
         self.flat = FlatScene(model, visible) if flatten and FlatScene.supports(model, visible) else None
+        self._frustum = frustum_planes(self.height, self.width, self.fovy) if cull else None
         has_plane = bool(np.any(model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE))
         self._direct_cutoff = 1e10 if has_plane else self.max_distance  # see FlatScene on plane radii
 
@@ -254,7 +290,7 @@ class RaycastCamera:
             args = (self.model, data, pnt, vec, self.geomgroup, self.flg_static, self.exclude_body_id)
             cutoff = self._direct_cutoff
         else:
-            flat.sync(data)
+            flat.sync(data, pnt, rot, self._frustum, self.max_distance)
             args = (flat.model, flat.data, pnt, vec, flat.geomgroup, True, -1)
             cutoff = self.max_distance
         mujoco.mj_multiRay(
@@ -262,6 +298,7 @@ class RaycastCamera:
         )
         if flat is not None:
             np.take(flat.to_full, self._geomid, out=self._geomid)
+        self._geomid[self._dist > self.max_distance] = -1  # beyond the visibility: open water, in both modes
         self._dist[self._geomid < 0] = np.inf
         return self.geom_ids
 

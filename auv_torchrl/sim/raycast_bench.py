@@ -127,25 +127,106 @@ def opengl_renderer(model: mujoco.MjModel, height: int, width: int | None = None
     return renderer
 
 
-def bench_camera(size: int = 32, images: int = 300, n_poses: int = 30, seed: int = 0) -> dict:
-    """Milliseconds per `size`x`size` image: tuned OpenGL (update_scene + render) vs RaycastCamera.render,
-    interleaved pose by pose in one run on the demo scene (3 AUVs, 40-segment pipe, seabed)."""
+def _task_env(size: int, backend: str, seed: int):
+    from auv_torchrl.config import compose
+    from auv_torchrl.ocean import make_current_field
+    from auv_torchrl.sim import episode_duration, make_composer_env, operating_box
+
+    cfg = compose(["current=none", f"env.camera.size={size}", f"env.camera.backend={backend}"])
+    field = make_current_field(cfg.current, box=operating_box(cfg.env), duration_s=episode_duration(cfg.env))
+    return make_composer_env(cfg.env, field, seed=seed), cfg
+
+
+def _actions(rng: np.random.Generator, n: int, steps: int) -> np.ndarray:
+    """Mostly "front", sometimes a side or vertical move: poses a following policy visits."""
+    act = np.full((steps, n), 4)
+    odd = rng.random((steps, n)) < 0.3
+    act[odd] = rng.integers(0, 4, size=odd.sum())
+    return act
+
+
+def _bench_task(size: int, n_poses: int, reps: int, seed: int) -> dict:
+    env_gl, cfg = _task_env(size, "opengl", seed)
+    env_ray, _ = _task_env(size, "raycast", seed)
+    try:
+        n = cfg.env.n_agents
+        acts = _actions(np.random.default_rng(seed), n, n_poses)
+        # per image: the task's own OpenGL cameras vs RaycastCameras built as the task builds them
+        env_gl.reset()
+        physics, task = env_gl.physics, env_gl.task
+        model, data = physics.model.ptr, physics.data.ptr
+        bodies = [physics.bind(a.body).element_id for a in task.auvs]
+        rays = [
+            RaycastCamera(model, c, size, cfg.env.camera.fovy, b)
+            for c, b in zip(task.camera_names, bodies, strict=True)
+        ]
+        out = np.zeros((n, size, size, 3), np.uint8)
+        every = np.ones(n, dtype=bool)
+        t_gl = t_ray = t_cast = 0.0
+        for a in acts:
+            if env_gl.step(a).last():
+                env_gl.reset()
+            task._cams.render(physics, out, every)  # warm
+            t0 = time.perf_counter()
+            for _ in range(reps):
+                task._cams.render(physics, out, every)
+            t1 = time.perf_counter()
+            for _ in range(reps):
+                for cam in rays:
+                    cam.render(data)
+            t2 = time.perf_counter()
+            for _ in range(reps):
+                for cam in rays:
+                    cam.cast(data)
+            t3 = time.perf_counter()
+            t_gl, t_ray, t_cast = t_gl + t1 - t0, t_ray + t2 - t1, t_cast + t3 - t2
+        images = n_poses * reps * n
+        # per env step (3 AUVs, physics + cameras), the two backends stepped alternately with the same actions
+        s_gl = s_ray = 0.0
+        env_gl.reset()
+        env_ray.reset()
+        for a in _actions(np.random.default_rng(seed + 1), n, 4 * n_poses):
+            t0 = time.perf_counter()
+            done_gl = env_gl.step(a).last()
+            t1 = time.perf_counter()
+            done_ray = env_ray.step(a).last()
+            t2 = time.perf_counter()
+            s_gl, s_ray = s_gl + t1 - t0, s_ray + t2 - t1
+            if done_gl:
+                env_gl.reset()
+            if done_ray:
+                env_ray.reset()
+        steps = 4 * n_poses
+        return {
+            "scene": f"task: {model.ngeom} geoms, {model.nbody} bodies, {n} AUVs",
+            "images": images,
+            "opengl_ms_per_image": 1e3 * t_gl / images,
+            "raycast_ms_per_image": 1e3 * t_ray / images,
+            "raycast_cast_ms_per_image": 1e3 * t_cast / images,
+            "env_step_ms_opengl": 1e3 * s_gl / steps,
+            "env_step_ms_raycast": 1e3 * s_ray / steps,
+        }
+    finally:
+        for env in (env_gl, env_ray):
+            env.task.close()
+            env.close()
+
+
+def _bench_demo(size: int, n_poses: int, reps: int, seed: int) -> dict:
     model = mujoco.MjModel.from_xml_string(demo_scene_xml())
     tune_opengl(model, size)
     data = mujoco.MjData(model)
     renderer = opengl_renderer(model, size)
-    auv = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "auv0")
-    ray = RaycastCamera(model, "cam0", size, exclude_body_id=auv)
-    poses = random_poses(np.random.default_rng(seed), n_poses)
-    reps = max(1, images // n_poses)
-    t_gl = t_ray = 0.0
+    ray = RaycastCamera(
+        model, "cam0", size, exclude_body_id=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "auv0")
+    )
+    t_gl = t_ray = t_cast = 0.0
     try:
-        for pos, quat in poses:
+        for pos, quat in random_poses(np.random.default_rng(seed), n_poses):
             data.mocap_pos[0], data.mocap_quat[0] = pos, quat
             mujoco.mj_forward(model, data)
             renderer.update_scene(data, camera="cam0")
-            renderer.render()  # warm this pose's buffers for both backends
-            ray.render(data)
+            renderer.render()  # warm
             t0 = time.perf_counter()
             for _ in range(reps):
                 renderer.update_scene(data, camera="cam0")
@@ -154,25 +235,48 @@ def bench_camera(size: int = 32, images: int = 300, n_poses: int = 30, seed: int
             for _ in range(reps):
                 ray.render(data)
             t2 = time.perf_counter()
-            t_gl += t1 - t0
-            t_ray += t2 - t1
+            for _ in range(reps):
+                ray.cast(data)
+            t3 = time.perf_counter()
+            t_gl, t_ray, t_cast = t_gl + t1 - t0, t_ray + t2 - t1, t_cast + t3 - t2
     finally:
         renderer.close()
-    n = reps * len(poses)
-    gl_ms, ray_ms = 1e3 * t_gl / n, 1e3 * t_ray / n
+    images = n_poses * reps
     return {
-        "size": size,
-        "images": n,
-        "scene": f"demo: {model.ngeom} geoms",
-        "mujoco_gl": os.environ.get("MUJOCO_GL"),
-        "opengl_ms_per_image": round(gl_ms, 4),
-        "raycast_ms_per_image": round(ray_ms, 4),
-        "speedup_raycast_vs_opengl": round(gl_ms / ray_ms, 2),
+        "scene": f"demo: {model.ngeom} geoms, {model.nbody} bodies",
+        "images": images,
+        "opengl_ms_per_image": 1e3 * t_gl / images,
+        "raycast_ms_per_image": 1e3 * t_ray / images,
+        "raycast_cast_ms_per_image": 1e3 * t_cast / images,
     }
 
 
-if __name__ == "__main__":
-    import json
-    import sys
+def bench_camera(
+    size: int = 32, n_poses: int = 30, reps: int = 10, seed: int = 0, scene: str = "task"
+) -> dict:
+    """Milliseconds per `size`x`size` image, OpenGL vs ray-cast, measured pose by pose in one run.
 
-    print(json.dumps(bench_camera(int(sys.argv[1]) if len(sys.argv) > 1 else 32), indent=2))
+    scene="task": the composer PipelineTask (3 AUVs, capsule-chain pipe): the task's own tuned OpenGL
+    cameras vs RaycastCamera, plus ms per env step with each backend. scene="demo": the self-contained scene.
+    """
+    if scene not in ("task", "demo"):
+        raise ValueError(f"bench_camera: scene must be 'task' or 'demo', got {scene!r}")
+    res = (_bench_task if scene == "task" else _bench_demo)(size, n_poses, reps, seed)
+    res = {k: round(v, 4) if isinstance(v, float) else v for k, v in res.items()}
+    res["speedup_raycast_vs_opengl"] = round(res["opengl_ms_per_image"] / res["raycast_ms_per_image"], 2)
+    if "env_step_ms_opengl" in res:
+        res["env_step_speedup"] = round(res["env_step_ms_opengl"] / res["env_step_ms_raycast"], 2)
+    return {"size": size, "mujoco_gl": os.environ.get("MUJOCO_GL"), **res}
+
+
+if __name__ == "__main__":
+    import argparse
+    import json
+
+    p = argparse.ArgumentParser(description=bench_camera.__doc__.splitlines()[0])
+    p.add_argument("--size", type=int, default=32)
+    p.add_argument("--scene", choices=("task", "demo"), default="task")
+    p.add_argument("--poses", type=int, default=30)
+    p.add_argument("--reps", type=int, default=10)
+    args = p.parse_args()
+    print(json.dumps(bench_camera(args.size, args.poses, args.reps, scene=args.scene), indent=2))

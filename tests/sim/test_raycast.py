@@ -203,12 +203,16 @@ def test_bench_camera_reports_both_backends():
     tune_model = mujoco.MjModel.from_xml_string(demo_scene_xml())
     tune_opengl(tune_model, 32)
     assert tune_model.vis.global_.offwidth == 32 and tune_model.vis.quality.shadowsize == 0
-    res = bench_camera(size=16, images=4, n_poses=2)
-    assert res["images"] == 4 and res["size"] == 16
-    assert res["opengl_ms_per_image"] > 0 and res["raycast_ms_per_image"] > 0
-    assert res["speedup_raycast_vs_opengl"] == pytest.approx(
-        res["opengl_ms_per_image"] / res["raycast_ms_per_image"], rel=0.01
-    )
+    for scene in ("demo", "task"):
+        res = bench_camera(size=16, n_poses=2, reps=1, scene=scene)
+        assert res["size"] == 16 and res["images"] >= 2
+        assert res["opengl_ms_per_image"] > 0 and res["raycast_ms_per_image"] > 0
+        assert res["speedup_raycast_vs_opengl"] == pytest.approx(
+            res["opengl_ms_per_image"] / res["raycast_ms_per_image"], rel=0.01
+        )
+    assert res["env_step_ms_opengl"] > 0 and res["env_step_ms_raycast"] > 0
+    with pytest.raises(ValueError, match="scene"):
+        bench_camera(scene="gpu")
 
 
 def test_flat_scene_hits_equal_mj_multiray_on_the_full_model(scene):
@@ -272,6 +276,9 @@ def test_real_task_pipe_mask_matches_opengl(size):
         renderer = mujoco.Renderer(model, size, size)  # buffer and quality as the task set them
         renderer.enable_segmentation_rendering()
         cam = RaycastCamera(model, task.camera_names[0], size, cfg.env.camera.fovy, _auv_body(env, 0))
+        full = RaycastCamera(
+            model, task.camera_names[0], size, cfg.env.camera.fovy, _auv_body(env, 0), flatten=False
+        )
         rng = np.random.default_rng(11)
         ious = []
         for _ in range(30):
@@ -283,6 +290,7 @@ def test_real_task_pipe_mask_matches_opengl(size):
             _place_auv(env, 0, [*xy, z], yaw, roll, pitch)
             gl = _opengl_geom_ids(renderer, data, task.camera_names[0])
             ray = cam.cast(data)
+            np.testing.assert_array_equal(ray, full.cast(data))  # culled flat copy == the full model
             gl_pipe, ray_pipe = np.isin(gl, pipe), np.isin(ray, pipe)
             if gl_pipe.sum() >= 0.01 * size * size:
                 ious.append(_iou(gl_pipe, ray_pipe))

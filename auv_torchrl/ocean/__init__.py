@@ -5,6 +5,7 @@ from __future__ import annotations
 from auv_torchrl.ocean.field import (
     CurrentField,
     OrnsteinUhlenbeck,
+    SumCurrent,
     TidalCurrent,
     UniformCurrent,
     ZeroCurrent,
@@ -15,6 +16,7 @@ __all__ = [
     "CurrentField",
     "DEFAULT_ROMS_FILE",
     "OrnsteinUhlenbeck",
+    "SumCurrent",
     "TidalCurrent",
     "UniformCurrent",
     "ZeroCurrent",

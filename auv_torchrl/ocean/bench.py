@@ -51,7 +51,7 @@ def bench_current_query(n: int = 20_000, repeats: int = 7, seed: int = 0) -> dic
     hi = np.array([b[1] for b in BOX])
     points = lo + (hi - lo) * rng.random((3, 3))
     samples: dict[str, list[float]] = {k: [] for k in fields}
-    for name, f in fields.items():  # warm-up
+    for f in fields.values():  # warm-up
         _time_queries(f, points, min(n, 1000))
     for _ in range(repeats):
         for name, f in fields.items():

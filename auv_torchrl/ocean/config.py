@@ -8,7 +8,7 @@ from typing import Any
 
 @dataclass
 class CurrentConfig:
-    kind: str = "roms"  # roms | uniform | tidal | none
+    kind: str = "roms"  # roms | uniform | tidal | sum | none
     path: Any = None  # str or list of str; None = the packaged synthetic file
     intensity: float | None = 0.5  # target strength in m/s (see docs/OCEAN.md); None = native speed
     intensity_range: list[float] | None = None  # [lo, hi]: draw each episode's intensity uniformly
@@ -27,4 +27,5 @@ class CurrentConfig:
     direction_deg: float = 0.0  # uniform/tidal: direction the current flows towards, degrees from east
     turbulence: float = 0.0  # OU turbulence std per horizontal component, as a fraction of intensity
     turbulence_tau_s: float = 20.0  # OU correlation time (sim seconds)
+    components: list[Any] = field(default_factory=list)  # kind=sum: current configs (dicts) to add up
     extra: dict[str, Any] = field(default_factory=dict)

@@ -239,6 +239,29 @@ class TidalCurrent(CurrentField):
         return np.tile(v, (len(points), 1))
 
 
+class SumCurrent(CurrentField):
+    """kind=sum: the sum of component fields (each at its own configured intensity, which sets its share),
+    rescaled as a whole so the sum's strength equals this field's intensity (None = the plain sum)."""
+
+    kind = "sum"
+
+    def __init__(self, box: Box, duration_s: float, components: list[CurrentField], **kw):
+        super().__init__(box, duration_s, **kw)
+        if not components:
+            raise ConfigError("kind=sum needs a non-empty current.components list")
+        self.components = components
+
+    def _draw_episode(self, rng):
+        for c in self.components:
+            c.start_episode(rng)
+
+    def _native(self, t, points):
+        out = self.components[0].velocity(t, points)
+        for c in self.components[1:]:
+            out += c.velocity(t, points)
+        return out
+
+
 def _check_box(box) -> Box:
     try:
         b = tuple((float(lo), float(hi)) for lo, hi in box)

@@ -8,10 +8,10 @@ from typing import Any
 import numpy as np
 
 from auv_torchrl.errors import ConfigError
-from auv_torchrl.ocean.field import Box, CurrentField, TidalCurrent, UniformCurrent, ZeroCurrent
+from auv_torchrl.ocean.field import Box, CurrentField, SumCurrent, TidalCurrent, UniformCurrent, ZeroCurrent
 
 DEFAULT_ROMS_FILE = Path(__file__).resolve().parent / "data" / "synthetic_scs.nc"
-KINDS = ("roms", "uniform", "tidal", "none")
+KINDS = ("roms", "uniform", "tidal", "sum", "none")
 
 
 def _get(cfg: Any, key: str, default=None):
@@ -20,6 +20,29 @@ def _get(cfg: Any, key: str, default=None):
     if isinstance(cfg, dict):
         return cfg.get(key, default)
     return getattr(cfg, key, default)
+
+
+def _merged(parent: Any, sub: Any) -> dict:
+    """A component's config: the parent's keys (anchor, scales, path, ...) overridden by the component's,
+    with no turbulence or intensity range of its own unless it says so."""
+    keys = (
+        "path",
+        "anchor_lon",
+        "anchor_lat",
+        "spatial_scale",
+        "time_scale",
+        "start_time",
+        "time_outside",
+        "space_outside",
+        "bottom",
+        "z0",
+        "depth_reference",
+        "direction_deg",
+    )
+    out = {k: _get(parent, k) for k in keys if _get(parent, k) is not None}
+    out.update({"intensity": None, "turbulence": 0.0})
+    out.update(dict(sub.items()) if hasattr(sub, "items") else {})
+    return out
 
 
 def make_current_field(cfg_current: Any, box: Box, duration_s: float) -> CurrentField:
@@ -47,6 +70,13 @@ def make_current_field(cfg_current: Any, box: Box, duration_s: float) -> Current
             time_scale=float(_get(cfg_current, "time_scale", 60.0)),
             **common,
         )
+    elif kind == "sum":
+        parts = []
+        for k, sub in enumerate(_get(cfg_current, "components") or []):
+            if _get(sub, "kind") == "sum":
+                raise ConfigError(f"current.components[{k}]: a sum cannot contain a sum")
+            parts.append(_build(_merged(cfg_current, sub), box, duration_s))
+        field = SumCurrent(box, duration_s, parts, **common)
     elif kind == "roms":
         from auv_torchrl.ocean.roms_field import RomsCurrent
 
@@ -55,3 +85,7 @@ def make_current_field(cfg_current: Any, box: Box, duration_s: float) -> Current
         raise ConfigError(f"current.kind must be one of {KINDS}, got {kind!r}")
     field.start_episode(np.random.default_rng(0))
     return field
+
+
+def _build(cfg_current: Any, box: Box, duration_s: float) -> CurrentField:
+    return make_current_field(cfg_current, box, duration_s)

@@ -135,3 +135,28 @@ def test_turbulence_std_is_fraction_of_intensity():
     v = np.stack([f.velocity(1.0 * k, p)[0] for k in range(1, 20000)])
     assert v[:, 0].mean() == pytest.approx(0.5, abs=0.02)  # reverts to the deterministic current
     assert v[:, 0].std() == pytest.approx(0.1, rel=0.1)
+
+
+def test_sum_of_fields_is_scaled_as_a_whole():
+    """kind=sum: components keep their shares (east 0.3 + north 0.4 -> strength 0.5), the sum is rescaled
+    to the intensity (1.0 -> (0.6, 0.8)); a ROMS + tidal sum meets the intensity too."""
+    cfg = {
+        "kind": "sum",
+        "intensity": 1.0,
+        "components": [
+            {"kind": "uniform", "intensity": 0.3, "direction_deg": 0.0},
+            {"kind": "uniform", "intensity": 0.4, "direction_deg": 90.0},
+        ],
+    }
+    f = make_current_field(cfg, BOX, 150.0)
+    np.testing.assert_allclose(f.velocity(1.0, np.zeros((2, 3))), [[0.6, 0.8, 0.0]] * 2, atol=1e-12)
+    cfg = {
+        "kind": "sum",
+        "intensity": 0.7,
+        "components": [{"kind": "roms"}, {"kind": "tidal", "intensity": 0.1}],
+    }
+    f = make_current_field(cfg, BOX, 150.0)
+    f.start_episode(np.random.default_rng(9))
+    assert f.strength() == pytest.approx(0.7, rel=1e-9)
+    with pytest.raises(ConfigError, match="components"):
+        make_current_field({"kind": "sum", "intensity": 1.0}, BOX, 150.0)

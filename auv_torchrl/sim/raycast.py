@@ -138,7 +138,9 @@ class FlatScene:
         }
         self._radius = self._rows["geom_rbound"]
         self.to_full = np.full(n + 1, -1, dtype=np.int32)  # private id -> model id; a miss (-1) stays -1
-        self.n_kept = n
+        self._all = np.arange(n)
+        self._keep, self.n_kept = self._all, -1  # -1: rows not yet written
+        self._xpos, self._xmat = self.data.geom_xpos, self.data.geom_xmat
         self.geomgroup = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)
 
     @staticmethod
@@ -150,24 +152,25 @@ class FlatScene:
     ) -> None:
         """Keep the geoms whose bounding sphere meets the frustum (`planes` [4, 3]: inward unit normals of its
         sides in the camera frame; None keeps all) within `cutoff` of `pnt`, and copy their poses."""
-        m, d = self.model, self.data
         xpos = data.geom_xpos[self.geom_ids]
         if planes is None:
-            keep = np.arange(len(self.geom_ids))
+            keep = self._all
         else:
             rel = xpos - pnt
             r = self._radius
-            inside = ((rel @ rot) @ planes.T >= -r[:, None]).all(axis=1)
+            inside = (rel @ (rot @ planes.T) >= -r[:, None]).all(axis=1)
             inside &= np.einsum("ij,ij->i", rel, rel) <= (cutoff + r) ** 2
             keep = np.flatnonzero(inside)
         k = len(keep)
-        for name, rows in self._rows.items():
-            getattr(m, name)[:k] = rows[keep]
-        m.body_geomnum[0] = k
-        d.geom_xpos[:k] = xpos[keep]
-        d.geom_xmat[:k] = data.geom_xmat[self.geom_ids[keep]]
-        self.to_full[:k] = self.geom_ids[keep]
-        self.n_kept = k
+        if k != self.n_kept or not np.array_equal(keep, self._keep):  # the set in view changed: reorder rows
+            m = self.model
+            for name, rows in self._rows.items():
+                getattr(m, name)[:k] = rows[keep]
+            m.body_geomnum[0] = k
+            self.to_full[:k] = self.geom_ids[keep]
+            self._keep, self.n_kept = keep, k
+        self._xpos[:k] = xpos[keep]
+        self._xmat[:k] = data.geom_xmat[self.geom_ids[keep]]
 
 
 class RaycastCamera:

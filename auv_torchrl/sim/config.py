@@ -44,7 +44,7 @@ class AUVConfig:
     mass: float = 80.0  # kg, neutrally buoyant (weight = buoyancy)
     metacentric_height: float = 0.05  # centre of buoyancy above centre of gravity (m): restoring moment
     pressure_centre_height: float = 0.01  # drag acts this far above the CG (m): current tilts the hull
-    fin_yaw_gain: float = 20.0  # tail fins: yaw moment N = gain * max(u_r, 0) * v_r (weathervane), N s^2
+    fin_yaw_gain: float = 5.0  # tail fins: yaw moment N = gain * max(u_r, 0) * v_r (weathervane), N s^2
     start_jitter: float = 0.5  # start position noise, +- m (x, y, z) around the formation slot
     start_yaw_jitter_deg: float = 5.0
 

@@ -77,3 +77,15 @@ def test_done_auv_stays_put(make):
         assert ts.reward[0] == 0.0
         np.testing.assert_array_equal(ts.observation["position"][0], frozen)
         np.testing.assert_allclose(env.physics.data.qpos[env.task._bound[2][0]][:3], frozen, atol=1e-9)
+
+
+def test_front_holds_heading_and_a_sway_step_steers_that_way(make):
+    env, _ = make(["current=uniform", "current.intensity=0.75", "current.direction_deg=120", *WIDE])
+    env.reset()
+    y0 = hold(env, 4, 6).observation["pose"][:, 2].copy()
+    y1 = hold(env, 4, 6).observation["pose"][:, 2].copy()
+    np.testing.assert_allclose(y1, y0, atol=np.radians(1.0))  # weathervane sees only v - c: heading kept
+    env.step(np.array([2, 3, 4]))  # left, right, front
+    y2 = hold(env, 4, 4).observation["pose"][:, 2]
+    d = np.degrees(y2 - y1)
+    assert d[0] > 5.0 and d[1] < -5.0 and abs(d[2]) < 1.0, d

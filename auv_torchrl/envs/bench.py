@@ -1,0 +1,91 @@
+"""Env speed, measured side by side on one env instance: raw composer steps/s vs AUVPipelineEnv steps/s.
+
+`python -m auv_torchrl.envs.bench [--steps N] [override ...]` or `auv-bench --only env`.
+Both loops run the same action sequence (mostly "front", some random moves), reset when the episode ends,
+on one thread, in alternating blocks so that machine load hits both alike.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+
+def bench_env(
+    steps: int = 600, overrides=("current=uniform", "current.intensity=0.5"), rounds: int = 5, seed: int = 0
+) -> dict:
+    import numpy as np
+    import torch
+
+    from auv_torchrl.envs import make_env
+
+    torch.set_num_threads(1)
+    env = make_env(list(overrides), seed=seed)
+    n = env.n_agents
+    rng = np.random.default_rng(seed)
+    acts = np.where(rng.random((steps, n)) < 0.7, 4, rng.integers(0, 6, size=(steps, n)))
+    onehot = torch.nn.functional.one_hot(torch.from_numpy(acts), 6).to(torch.int64)
+    raw = env._env
+    per = max(steps // rounds, 1)
+    t_raw = t_rl = 0.0
+    n_raw = n_rl = 0
+    td = env.reset()
+    raw.reset()
+    for r in range(rounds):
+        block = range(r * per, min((r + 1) * per, steps))
+        t0 = time.perf_counter()
+        for k in block:
+            ts = raw.step(acts[k])
+            if ts.last():
+                raw.reset()
+        t_raw += time.perf_counter() - t0
+        n_raw += len(block)
+        env.reset() if r == 0 else None
+        t0 = time.perf_counter()
+        for k in block:
+            td.set(("agents", "action"), onehot[k])
+            _, td = env.step_and_maybe_reset(td)
+        t_rl += time.perf_counter() - t0
+        n_rl += len(block)
+    # where the time goes: the cameras alone
+    task = env.task
+    t0 = time.perf_counter()
+    for _ in range(50):
+        task._cams.render(raw.physics, task._pixels, np.ones(n, bool))
+    render_ms = (time.perf_counter() - t0) / 50 * 1e3
+    size = int(env.env_cfg.camera.size)
+    env.close()
+    raw_sps = n_raw / t_raw
+    rl_sps = n_rl / t_rl
+    return {
+        "n_agents": n,
+        "camera": f"{size}x{size} {env.env_cfg.camera.backend}",
+        "substeps_per_step": int(round(env.env_cfg.control_dt / env.env_cfg.physics_dt)),
+        "steps": n_rl,
+        "raw_composer_steps_per_s": round(raw_sps, 1),
+        "torchrl_steps_per_s": round(rl_sps, 1),
+        "wrapper_overhead_pct": round(100.0 * (raw_sps / rl_sps - 1.0), 1),
+        "cameras_ms_per_step": round(render_ms, 2),
+        "floor_steps_per_s": 60,
+        "meets_floor": bool(rl_sps >= 60 and raw_sps / rl_sps - 1.0 <= 0.15),
+    }
+
+
+def main(argv=None) -> int:
+    import argparse
+    import json
+
+    p = argparse.ArgumentParser(prog="python -m auv_torchrl.envs.bench", description=__doc__.splitlines()[0])
+    p.add_argument("--steps", type=int, default=600)
+    p.add_argument("overrides", nargs="*", default=["current=uniform", "current.intensity=0.5"])
+    args = p.parse_args(argv)
+    print(json.dumps(bench_env(args.steps, args.overrides), indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

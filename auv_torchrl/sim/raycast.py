@@ -313,8 +313,8 @@ class RaycastCamera:
             return _unit(data.light_xdir[self._light_id])
         return np.array([0.0, 0.0, -1.0])
 
-    def render(self, data: mujoco.MjData) -> np.ndarray:
-        """Cast and shade; a new uint8 [H, W, 3] image."""
+    def render(self, data: mujoco.MjData, out: np.ndarray | None = None) -> np.ndarray:
+        """Cast and shade; returns a uint8 [H, W, 3] image (written into `out`, C-contiguous, when given)."""
         self.cast(data)
         rgb, expo, tmp, shade = self._rgb, self._expo, self._tmp, self._shade32
         # Lambert: ambient + (1 - ambient) * max(0, n . -l); unit normals keep it <= 1
@@ -341,8 +341,10 @@ class RaycastCamera:
             rgb += self.rng.normal(0.0, 255.0 * self.noise_std, size=rgb.shape).astype(np.float32)
             np.maximum(rgb, 0.0, out=rgb)
         np.minimum(rgb, 255.0, out=rgb)
-        image = np.empty((self.height, self.width, 3), dtype=np.uint8)
-        np.copyto(image.reshape(-1, 3).T, rgb, casting="unsafe")
+        image = np.empty((self.height, self.width, 3), dtype=np.uint8) if out is None else out
+        if out is not None and (out.shape != (self.height, self.width, 3) or not out.flags.c_contiguous):
+            raise ValueError(f"raycast render: out must be C-contiguous uint8 {(self.height, self.width, 3)}")
+        np.copyto(image.reshape(-1, 3).T, rgb, casting="unsafe")  # reshape of a C-contiguous array: a view
         return image
 
 

@@ -171,6 +171,8 @@ def test_noise_is_seeded_and_off_by_default(scene):
     clean = RaycastCamera(model, "cam0", 32, exclude_body_id=auv)
     a, b = clean.render(data), clean.render(data)
     assert np.array_equal(a, b)
+    into = np.zeros((2, 32, 32, 3), np.uint8)
+    assert clean.render(data, out=into[1]) is not None and np.array_equal(into[1], a) and not into[0].any()
     n1 = RaycastCamera(model, "cam0", 32, exclude_body_id=auv, noise_std=0.03, seed=5).render(data)
     n2 = RaycastCamera(model, "cam0", 32, exclude_body_id=auv, noise_std=0.03, seed=5).render(data)
     n3 = RaycastCamera(model, "cam0", 32, exclude_body_id=auv, noise_std=0.03, seed=6).render(data)

@@ -14,10 +14,13 @@ REPO = Path(__file__).resolve().parents[2]
 TINY = ["env.camera.size=16", "env.max_steps=40", "env.pipeline.length=30", "current.intensity=0.25"]
 
 
-def _auv_eval(args, cwd):
+AUV_EVAL = Path(sys.executable).parent / "auv-eval"  # the console script of the editable install
+
+
+def _auv_eval(args, cwd, script=False):
     env = {**os.environ, "MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "egl"}
-    return subprocess.run([sys.executable, "-m", "auv_torchrl.evaluate", *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=300)
+    cmd = [str(AUV_EVAL)] if script else [sys.executable, "-m", "auv_torchrl.evaluate"]
+    return subprocess.run([*cmd, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
 
 
 @pytest.mark.parametrize("args,needle", [
@@ -27,6 +30,7 @@ def _auv_eval(args, cwd):
     (["policy=checkpoint"], "checkpoint=PATH"),
     (["eval.episodez=3"], "episodez"),
     (["eval.episodes=many"], "eval.episodes"),
+    (["current.intensity=-0.5"], "intensity"),  # the env's own check, reached before any episode
 ])
 def test_bad_settings_exit_2_with_one_message_and_no_file(tmp_path, args, needle):
     out = tmp_path / "eval.json"
@@ -41,7 +45,7 @@ def test_bad_settings_exit_2_with_one_message_and_no_file(tmp_path, args, needle
 def test_auv_eval_end_to_end_writes_contract_json(tmp_path):
     out = tmp_path / "res" / "los.json"
     proc = _auv_eval(["policy=los", "eval.episodes=2", "seed=3", f"eval.output={out}",
-                      f"hydra.run.dir={tmp_path / 'run'}", *TINY], tmp_path)
+                      f"hydra.run.dir={tmp_path / 'run'}", *TINY], tmp_path, script=True)
     assert proc.returncode == 0, proc.stderr[-3000:]
     result = json.loads(out.read_text())
     check_result(result)

@@ -93,3 +93,11 @@ def test_los_runs_in_collector_worker_processes():
     success = data.get(("next", "agents", "info", "success")).bool()
     assert data.get(("agents", "action")).long().sum(-1).eq(1).all()
     assert success.any(), "LOS in a worker process never reached its target"
+
+
+def test_evaluation_is_reproducible_and_seed_dependent(env):
+    a = evaluate_policy(env, make_policy("los", env), 1, seed=42)
+    b = evaluate_policy(env, make_policy("los", env), 1, seed=42)
+    c = evaluate_policy(env, make_policy("los", env), 1, seed=43)
+    assert a == b
+    assert a["episode_example"]["route"] != c["episode_example"]["route"]

@@ -49,9 +49,10 @@ def locate(gx: np.ndarray, gy: np.ndarray, x, y, iters: int = 12):
     # start from the nearest node (chunked brute force)
     flat_x, flat_y = gx.ravel(), gy.ravel()
     start = np.empty(x.size, dtype=np.intp)
-    for s in range(0, x.size, 256):
-        d = (flat_x[None, :] - x[s : s + 256, None]) ** 2 + (flat_y[None, :] - y[s : s + 256, None]) ** 2
-        start[s : s + 256] = np.argmin(d, axis=1)
+    chunk = max(1, int(4e6 // flat_x.size))  # bounded temporary memory on big grids
+    for s in range(0, x.size, chunk):
+        d = (flat_x[None, :] - x[s : s + chunk, None]) ** 2 + (flat_y[None, :] - y[s : s + chunk, None]) ** 2
+        start[s : s + chunk] = np.argmin(d, axis=1)
     fj, fi = np.divmod(start, nx)
     fi, fj = fi.astype(np.float64), fj.astype(np.float64)
     for _ in range(iters):

@@ -291,7 +291,7 @@ class RomsData:
         w = np.where(self.mask & np.isfinite(w), w, 0.0)
         zeta = np.where(np.isfinite(zeta), zeta, 0.0)
         self._cache[it] = out = (ue, vn, w, zeta)
-        if len(self._cache) > 64:
+        if len(self._cache) > 16:
             self._cache.pop(next(iter(self._cache)))
         return out
 
@@ -394,6 +394,15 @@ class RomsData:
         for it, wgt in self.time_weights(self.to_seconds(t)):
             out = out + wgt * self.sample_index(it, fi, fj, z=z, hab=hab)
         return out
+
+    def __getstate__(self):  # picklable (worker processes): reopen the files on the other side
+        state = self.__dict__.copy()
+        state["_ds"], state["_cache"] = None, {}
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._ds = [self._open(p) for p in self.paths]
 
     def close(self):
         for ds in self._ds:

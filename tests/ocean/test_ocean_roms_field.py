@@ -186,3 +186,17 @@ def test_intensity_range_from_hydra_override():
         drawn.append(f.intensity)
         assert f.strength() == pytest.approx(f.intensity, rel=1e-9)
     assert all(0.0 <= d <= 1.0 for d in drawn) and len(set(drawn)) == 4
+
+
+def test_field_pickles_for_worker_processes(default_cfg):
+    import pickle
+
+    f = make_current_field(default_cfg, BOX, DURATION)
+    f.start_episode(np.random.default_rng(8))
+    g = pickle.loads(pickle.dumps(f))
+    p = np.array([[3.0, 4.0, 2.0]] * 3)
+    np.testing.assert_array_equal(f.velocity(12.0, p), g.velocity(12.0, p))
+    g.start_episode(np.random.default_rng(9))  # reads the data again through reopened files
+    f.start_episode(np.random.default_rng(9))
+    np.testing.assert_array_equal(f.velocity(12.0, p), g.velocity(12.0, p))
+    assert f.velocity(1.0, np.zeros((0, 3))).shape == (0, 3)

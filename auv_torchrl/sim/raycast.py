@@ -342,7 +342,9 @@ class RaycastCamera:
             np.maximum(rgb, 0.0, out=rgb)
         np.minimum(rgb, 255.0, out=rgb)
         image = np.empty((self.height, self.width, 3), dtype=np.uint8) if out is None else out
-        if out is not None and (out.shape != (self.height, self.width, 3) or not out.flags.c_contiguous):
+        if out is not None and (
+            out.shape != image.shape or out.dtype != np.uint8 or not out.flags.c_contiguous
+        ):
             raise ValueError(f"raycast render: out must be C-contiguous uint8 {(self.height, self.width, 3)}")
         np.copyto(image.reshape(-1, 3).T, rgb, casting="unsafe")  # reshape of a C-contiguous array: a view
         return image

@@ -9,6 +9,7 @@ side by side under the same load; the median over repeats is reported, with the 
 from __future__ import annotations
 
 import json
+import os
 import time
 
 import numpy as np
@@ -62,6 +63,7 @@ def bench_current_query(n: int = 20_000, repeats: int = 7, seed: int = 0) -> dic
     out["build_ms"] = {k: round(v, 1) for k, v in build_ms.items()}
     out["start_episode_ms"] = {k: round(v, 1) for k, v in episode_ms.items()}
     out["target_us"] = 20.0
+    out["load_avg_1min"] = round(os.getloadavg()[0], 2)  # other jobs on the cores inflate every figure
     return out
 
 

@@ -193,6 +193,8 @@ class RomsCurrent(CurrentField):
         self._tstride = NZ * NXY * NXY
         if not np.isfinite(self._grid).all():
             raise OceanDataError(f"{self.data.name}: non-finite velocity in the operating region")
+        coef = _trilinear_coefficients(self._grid.reshape(len(knots), NZ, NXY, NXY, 3))  # [K, cells, 8, 3]
+        self._pairs = np.ascontiguousarray(np.concatenate([coef[:-1], coef[1:]], axis=2)).reshape(-1, 16, 3)
 
     # ---- queries -----------------------------------------------------------------------------------
     def _time(self, t: float) -> tuple[int, float]:
@@ -211,19 +213,20 @@ class RomsCurrent(CurrentField):
         return self._interp(t, points, self.scale)
 
     def _interp(self, t: float, points: np.ndarray, scale: float) -> np.ndarray:
-        """4-D linear interpolation: plain Python for the 16 corners of a few points (fastest for the
-        simulator's 3-point queries), numpy for many."""
+        """4-D linear interpolation. For a few points (the simulator's 3): plain Python for each point's
+        cell and its 16 monomials (1, a, b, c, ab, ac, bc, abc at two times), one gather of the cells'
+        precomputed trilinear coefficients and one matmul; numpy throughout for many points."""
         k, ft = self._time(t)
         n = len(points)
         if n > 16:
             return scale * self._interp_many(k, ft, np.asarray(points, dtype=np.float64))
         ox, oy, ix, iy, iz, lz0, z0 = self._ox, self._oy, self._ix, self._iy, self._iz, self._lnz0, self._z0
-        ts, sx, sy, mx, mz = self._tstride, NXY, NXY * NXY, NXY - 1.0, NZ - 1.0
-        b_t = k * ts
-        ft1, ft = (1.0 - ft) * scale, ft * scale
+        mx, mz, sy = NXY - 1.0, NZ - 1.0, NXY * NXY
+        b_t = k * self._tstride
+        f0, f1 = (1.0 - ft) * scale, ft * scale
+        log = math.log
         idx: list[int] = []
         ws: list[float] = []
-        log = math.log
         for x, y, z in np.asarray(points, dtype=np.float64).tolist():
             qx = (x - ox) * ix
             qx = 0.0 if qx < 0.0 else (mx if qx > mx else qx)
@@ -231,54 +234,30 @@ class RomsCurrent(CurrentField):
             qy = 0.0 if qy < 0.0 else (mx if qy > mx else qy)
             qz = (log(z if z > z0 else z0) - lz0) * iz
             qz = mz if qz > mz else qz
-            i = min(int(qx), NXY - 2)
-            j = min(int(qy), NXY - 2)
-            m = min(int(qz), NZ - 2)
+            i, j, m = int(qx), int(qy), int(qz)  # the last node's cell is padding (zero slopes)
             a, b, c = qx - i, qy - j, qz - m
-            b0 = b_t + i + sx * j + sy * m
-            b1 = b0 + ts
-            idx += (
-                b0,
-                b0 + 1,
-                b0 + sx,
-                b0 + sx + 1,
-                b0 + sy,
-                b0 + sy + 1,
-                b0 + sy + sx,
-                b0 + sy + sx + 1,
-                b1,
-                b1 + 1,
-                b1 + sx,
-                b1 + sx + 1,
-                b1 + sy,
-                b1 + sy + 1,
-                b1 + sy + sx,
-                b1 + sy + sx + 1,
-            )
-            a1, bb, c1 = 1.0 - a, 1.0 - b, 1.0 - c
-            p00, p10, p01, p11 = a1 * bb, a * bb, a1 * b, a * b
-            e0, e1, f0, f1 = c1 * ft1, c * ft1, c1 * ft, c * ft
+            idx.append(b_t + i + NXY * j + sy * m)
+            ab, ac, bc = a * b, a * c, b * c
+            abc = ab * c
             ws += (
-                p00 * e0,
-                p10 * e0,
-                p01 * e0,
-                p11 * e0,
-                p00 * e1,
-                p10 * e1,
-                p01 * e1,
-                p11 * e1,
-                p00 * f0,
-                p10 * f0,
-                p01 * f0,
-                p11 * f0,
-                p00 * f1,
-                p10 * f1,
-                p01 * f1,
-                p11 * f1,
+                f0,
+                a * f0,
+                b * f0,
+                c * f0,
+                ab * f0,
+                ac * f0,
+                bc * f0,
+                abc * f0,
+                f1,
+                a * f1,
+                b * f1,
+                c * f1,
+                ab * f1,
+                ac * f1,
+                bc * f1,
+                abc * f1,
             )
-        return np.matmul(np.array(ws).reshape(n, 1, 16), self._grid.take(idx, 0).reshape(n, 16, 3)).reshape(
-            n, 3
-        )
+        return np.matmul(np.array(ws).reshape(n, 1, 16), self._pairs.take(idx, 0)).reshape(n, 3)
 
     def _interp_many(self, k: int, ft: float, p: np.ndarray) -> np.ndarray:
         q = np.empty((p.shape[0], 3))
@@ -293,6 +272,34 @@ class RomsCurrent(CurrentField):
         g = self._grid
         v = (1.0 - ft) * g[idx] + ft * g[idx + self._tstride]  # [N, 8, 3]
         return np.einsum("nc,ncd->nd", w, v)
+
+
+def _trilinear_coefficients(g: np.ndarray) -> np.ndarray:
+    """Node values g [K, NZ, NY, NX, 3] -> per-cell coefficients [K, NZ*NY*NX, 8, 3] of
+    v(a, b, c) = c0 + c1 a + c2 b + c3 c + c4 ab + c5 ac + c6 bc + c7 abc (a along x, b along y, c along z).
+    Cells at the last node of an axis repeat that node (zero slopes), so a point on the far edge needs no
+    special case."""
+    p = np.concatenate([g, g[:, :, :, -1:]], axis=3)
+    p = np.concatenate([p, p[:, :, -1:]], axis=2)
+    p = np.concatenate([p, p[:, -1:]], axis=1)
+    nz, ny, nx = g.shape[1:4]
+
+    def v(di, dj, dm):
+        return p[:, dm : dm + nz, dj : dj + ny, di : di + nx]
+
+    f000, f100, f010, f110 = v(0, 0, 0), v(1, 0, 0), v(0, 1, 0), v(1, 1, 0)
+    f001, f101, f011, f111 = v(0, 0, 1), v(1, 0, 1), v(0, 1, 1), v(1, 1, 1)
+    c = [
+        f000,
+        f100 - f000,
+        f010 - f000,
+        f001 - f000,
+        f110 - f100 - f010 + f000,
+        f101 - f100 - f001 + f000,
+        f011 - f010 - f001 + f000,
+        f111 - f110 - f101 - f011 + f100 + f010 + f001 - f000,
+    ]
+    return np.stack(c, axis=4).reshape(g.shape[0], nz * ny * nx, 8, 3)
 
 
 def _h_at(data: RomsData, fi, fj) -> np.ndarray:

@@ -200,3 +200,17 @@ def test_field_pickles_for_worker_processes(default_cfg):
     f.start_episode(np.random.default_rng(9))
     np.testing.assert_array_equal(f.velocity(12.0, p), g.velocity(12.0, p))
     assert f.velocity(1.0, np.zeros((0, 3))).shape == (0, 3)
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), t=st.floats(-5.0, 160.0))
+def test_few_point_and_many_point_paths_agree(seed, t):
+    """The simulator's 3-point path (Python + trilinear coefficients) and the vectorised path (> 16
+    points) interpolate the same node grid, including points outside the box (clamped) and on its edges."""
+    f = make_current_field({"kind": "roms", "intensity": 0.8, "turbulence": 0.0}, BOX, DURATION)
+    rng = np.random.default_rng(seed)
+    pts = np.column_stack([rng.uniform(-60, 160, 20), rng.uniform(-90, 90, 20), rng.uniform(-1.0, 12.0, 20)])
+    pts[0] = [BOX[0][1] + 1e3, BOX[1][1] + 1e3, 1e3]  # far outside: the last node on every axis
+    many = f.velocity(t, np.concatenate([pts, pts]))[:20]
+    few = np.concatenate([f.velocity(t, pts[k : k + 3]) for k in range(0, 18, 3)] + [f.velocity(t, pts[18:])])
+    np.testing.assert_allclose(few, many, rtol=1e-12, atol=1e-14)

@@ -228,7 +228,9 @@ class RaycastCamera:
             raise ConfigError("raycast camera: noise_std must be >= 0 and ambient in [0, 1]")
         self.rng = np.random.default_rng(seed)
         self.max_distance = float(self.visibility() if max_distance is None else max_distance)
-        self.geomgroup = np.asarray(geomgroup, dtype=np.uint8)
+        self.geomgroup = None if geomgroup is None else np.asarray(geomgroup, dtype=np.uint8).reshape(-1)
+        if self.geomgroup is not None and self.geomgroup.size != mujoco.mjNGROUP:
+            raise ConfigError(f"raycast camera: geomgroup needs {mujoco.mjNGROUP} flags, got {geomgroup!r}")
         self.flg_static = bool(flg_static)
         self._light_dir = None if light_dir is None else _unit(light_dir)
         self._light_id = _first_directional_light(model)

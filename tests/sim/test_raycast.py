@@ -197,6 +197,8 @@ def test_bad_settings_raise_config_error(scene):
         RaycastCamera(model, "nope", 32)
     with pytest.raises(ConfigError, match="fovy"):
         RaycastCamera(model, "cam0", 32, fovy=180.0)
+    with pytest.raises(ConfigError, match="geomgroup"):
+        RaycastCamera(model, "cam0", 32, geomgroup=(1, 1, 1))
     with pytest.raises(ConfigError, match="attenuation"):
         RaycastCamera(model, "cam0", 32, attenuation=(0.1, -0.2, 0.1))
 

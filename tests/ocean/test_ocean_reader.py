@@ -204,3 +204,18 @@ def test_time_outside_policies(roms_files):
 def test_point_off_the_grid(both):
     with pytest.raises(OutOfDomainError, match="outside the ROMS grid"):
         both.sample(both.time[0], 5.8, 59.03, depth=2.0)
+
+
+def test_matches_the_figures_in_source_md(roms_files):
+    """Independent figures from ../shared/data/roms/SOURCE.md: max |(u, v)| averaged to interior rho
+    points 0.644 m/s (forcing_1) and 0.418 m/s (forcing_2); wet z_rho spans -67.0 to 0.05 m."""
+    for path, expect in zip(roms_files, (0.644, 0.418), strict=True):
+        r = RomsData(path)
+        top = 0.0
+        for it in range(r.time.size):
+            ue, vn, _, _ = r.snapshot(it)
+            top = max(top, np.hypot(ue, vn)[:, 1:-1, 1:-1][:, r.mask[1:-1, 1:-1]].max())
+        assert top == pytest.approx(expect, abs=6e-4)
+    r = RomsData(roms_files)
+    z = np.concatenate([r.z_rho(k)[:, r.mask] for k in range(r.time.size)], axis=None)
+    assert z.min() == pytest.approx(-67.0, abs=0.06) and z.max() == pytest.approx(0.05, abs=0.01)

@@ -189,6 +189,13 @@ def test_colour_follows_mujoco_material_rule():
       <geom name="plain" type="sphere" size="1" pos="6 0 0"/></worldbody></mujoco>"""
     colours = geom_colours(mujoco.MjModel.from_xml_string(xml))
     np.testing.assert_allclose(colours, [[1, 0, 0], [0, 1, 0], [0.5, 0.5, 0.5], [0, 0, 0]])
+    # a textured material: its rgba times the texture's mean colour (red/blue checker -> half red, half blue)
+    xml = """<mujoco><asset><texture name="c" type="2d" builtin="checker" width="8" height="8" rgb1="1 0 0"
+      rgb2="0 0 1"/><material name="m" texture="c" rgba="1 1 0.5 1"/></asset><worldbody>
+      <geom type="plane" size="1 1 1" material="m"/></worldbody></mujoco>"""
+    np.testing.assert_allclose(
+        geom_colours(mujoco.MjModel.from_xml_string(xml))[0], [0.5, 0, 0.25], atol=0.01
+    )
 
 
 def test_bad_settings_raise_config_error(scene):

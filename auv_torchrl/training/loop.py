@@ -65,11 +65,18 @@ class _EnvFn:
         return env_factory(self.cfg_container)
 
 
-def _worker_error(collector, exc: BaseException) -> WorkerError:
-    procs = getattr(collector, "procs", [])
-    dead = [(i, p.pid, p.exitcode) for i, p in enumerate(procs) if not p.is_alive()]
+def _pid_alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(") ", 1)[1][:1] not in ("Z", "X")
+    except (OSError, IndexError):
+        return False
+
+
+def _worker_error(pids: list[int], exc: BaseException) -> WorkerError:
+    dead = [(i, pid) for i, pid in enumerate(pids) if not _pid_alive(pid)]
     if dead:
-        names = ", ".join(f"collector worker {i} (pid {pid}, exit code {code})" for i, pid, code in dead)
+        names = ", ".join(f"collector worker {i} (pid {pid})" for i, pid in dead)
         return WorkerError(f"{names} died; training stopped ({type(exc).__name__}: {exc})")
     return WorkerError(f"collector failed: {type(exc).__name__}: {exc}")
 
@@ -159,7 +166,7 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
             except StopIteration:
                 break
             except Exception as exc:
-                raise _worker_error(collector, exc) from None
+                raise _worker_error(state_pids, exc) from None
             n = batch.numel()
             state["frames"] += n
             replay.extend(batch)
@@ -249,20 +256,23 @@ def _log_eval(logger, res: dict) -> None:
 
 
 def resolve_resume(path: str | Path) -> Path:
-    """RUN_DIR (or its checkpoints/, or one checkpoint) -> the checkpoint to restore; CheckpointError if none."""
-    from torchrl.checkpoint import resolve_checkpoint_path
-
+    """RUN_DIR (or its checkpoints/, or one checkpoint) -> the newest checkpoint; CheckpointError naming a missing
+    or corrupt one (a corrupt newest checkpoint is an error, not silently skipped)."""
     p = Path(path)
-    for cand in (p / "checkpoints", p):
-        try:
-            found = resolve_checkpoint_path(cand)
-        except (FileNotFoundError, NotADirectoryError, OSError):
+    if Checkpoint.is_checkpoint(p):
+        return p
+    for rot in (p / "checkpoints", p):
+        if not rot.is_dir():
             continue
+        entries = sorted(c for c in rot.iterdir() if c.name.startswith("checkpoint-"))
+        if not entries:
+            continue
+        newest = entries[-1]
         try:
-            Checkpoint.manifest(found)
+            Checkpoint.manifest(newest)
         except Exception as exc:
-            raise CheckpointError(f"checkpoint {found} is corrupt: {exc}") from None
-        return found
+            raise CheckpointError(f"checkpoint {newest} is corrupt: {exc}") from None
+        return newest
     raise CheckpointError(f"no checkpoint found to resume from at {p} (expected {p / 'checkpoints'})")
 
 

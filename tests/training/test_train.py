@@ -1,0 +1,225 @@
+"""auv-train end to end on the real env and real worker processes (tiny configs)."""
+
+import json
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+import torch
+from training_helpers import PY, REPO, TINY, compose_tiny, run_train
+
+from auv_torchrl.errors import CheckpointError, ConfigError
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    run_dir = tmp_path_factory.mktemp("tiny") / "run"
+    proc = run_train(TINY, run_dir)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return run_dir, proc
+
+
+def test_tiny_run_leaves_policy_metrics_eval_and_checkpoints(tiny_run):
+    from auv_torchrl.evaluation import check_result
+
+    run_dir, proc = tiny_run
+    assert (run_dir / "config.yaml").is_file() and (run_dir / "policy.pt").is_file()
+    assert sorted(p.name for p in (run_dir / "eval").glob("step_*.json")) == ["step_200.json", "step_400.json"]
+    res = json.loads((run_dir / "eval" / "step_400.json").read_text())
+    check_result(res)
+    assert res["frames"] == 400 and res["episodes"] == 2 and len(res["per_agent"]) == 3
+    ckpts = sorted(p.name for p in (run_dir / "checkpoints").iterdir())
+    assert ckpts == ["checkpoint-000000000200", "checkpoint-000000000400"]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["frames"] == 400 and summary["updates"] > 0
+    assert list((run_dir / "logs").rglob("*.csv")), "csv logger wrote nothing"
+    assert "final success" in proc.stdout
+
+
+def test_training_eval_equals_auv_eval_metrics(tiny_run):
+    """The Evaluator's per-AUV metrics are those of evaluation.evaluate_policy on the same weights and seeds."""
+    from omegaconf import OmegaConf
+
+    from auv_torchrl.agents import load_policy
+    from auv_torchrl.envs import make_env_from_cfg
+    from auv_torchrl.evaluation import evaluate_policy
+
+    run_dir, _ = tiny_run
+    cfg = OmegaConf.load(run_dir / "config.yaml")
+    env = make_env_from_cfg(cfg)
+    policy = load_policy(run_dir / "policy.pt", env)
+    td = policy(env.reset())
+    act = td.get(("agents", "action"))
+    assert act.shape == (3, 6) and (act.sum(-1) == 1).all()
+    ref = evaluate_policy(env, policy, 2, int(cfg.seed) + int(cfg.eval.seed_offset), record_example=False)
+    mine = json.loads((run_dir / "eval" / "step_400.json").read_text())
+    assert mine["per_agent"] == ref["per_agent"]
+    env.close()
+
+
+def test_policy_file_checks(tiny_run, tmp_path):
+    from auv_torchrl.agents import load_policy
+    from auv_torchrl.envs import make_env
+
+    run_dir, _ = tiny_run
+    with pytest.raises(CheckpointError, match="does not exist"):
+        load_policy(tmp_path / "nope.pt")
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"not a torch file")
+    with pytest.raises(CheckpointError, match="bad.pt"):
+        load_policy(bad)
+    env = make_env(["env.camera.size=32"])
+    with pytest.raises(CheckpointError, match="camera.size=16"):
+        load_policy(run_dir, env)
+    env.close()
+
+
+@pytest.mark.parametrize("override, message", [
+    (["algo.batch_size=2000"], "larger than buffer.size"),
+    (["collector.num_workers=0"], "num_workers must be >= 1"),
+    (["eval.episodes=0"], "eval.episodes must be >= 1"),
+])
+def test_incompatible_settings_fail_before_any_worker(override, message, tmp_path):
+    from auv_torchrl.training.loop import train
+
+    with pytest.raises(ConfigError, match=message):
+        train(compose_tiny(override), tmp_path / "run")
+    assert not (tmp_path / "run").exists()
+
+
+def test_cli_bad_input_exit_2_one_line(tmp_path):
+    proc = run_train([*TINY, "algo.batch_size=2000"], tmp_path / "a", timeout=120)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert "algo.batch_size=2000 is larger than buffer.size=1000" in proc.stderr
+    proc = run_train(["resume=" + str(tmp_path / "missing")], tmp_path / "c", timeout=120)
+    assert proc.returncode == 2 and "no checkpoint found" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_corrupt_checkpoint_is_named(tiny_run, tmp_path):
+    import shutil
+
+    from auv_torchrl.training.loop import resolve_resume
+
+    run_dir, _ = tiny_run
+    copy = tmp_path / "run"
+    shutil.copytree(run_dir / "checkpoints", copy / "checkpoints")
+    latest = copy / "checkpoints" / "checkpoint-000000000400"
+    assert resolve_resume(copy) == latest
+    (latest / "manifest.json").write_text("{not json")
+    with pytest.raises(CheckpointError, match="checkpoint-000000000400"):
+        resolve_resume(copy)
+
+
+def test_dead_collector_worker_stops_training_with_named_error(tmp_path):
+    run_dir = tmp_path / "run"
+    args = [*TINY, "collector.total_frames=100000", "eval.every_frames=0", "checkpoint.every_frames=100000"]
+    env = dict(os.environ, MUJOCO_GL="egl", PYOPENGL_PLATFORM="egl", AUV_NO_PROGRESS="1")
+    proc = subprocess.Popen([PY, "-m", "auv_torchrl.train", *args, f"hydra.run.dir={run_dir}"], cwd=REPO,
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        pids = _wait_for(lambda: _progress(run_dir).get("collector_pids"), 180)
+        os.kill(pids[1], signal.SIGKILL)
+        t0 = time.monotonic()
+        _, err = proc.communicate(timeout=60)
+        assert time.monotonic() - t0 < 30
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 2, err[-2000:]
+    assert f"collector worker 1 (pid {pids[1]}" in err and "Traceback" not in err
+
+
+def test_typo_is_named_at_composition():
+    from hydra.errors import ConfigCompositionException
+
+    with pytest.raises(ConfigCompositionException, match="updates_per_batchh"):
+        compose_tiny(["algo.updates_per_batchh=3"])
+
+
+def test_every_option_composes():
+    from auv_torchrl.config import compose
+
+    for algo in ("discrete_sac", "vhm_sac_paper"):
+        for logger in ("csv", "wandb", "tensorboard"):
+            for current in ("roms", "uniform", "none"):
+                cfg = compose([f"algo={algo}", f"logger={logger}", f"current={current}"])
+                assert cfg.logger.backend == logger
+    cfg = compose(["current.intensity_range=[0.0,1.0]", "model.cnn_channels=[8,16]", "model.mlp_cells=[64]",
+                   "buffer.compact=false", "collector.num_workers=1", "checkpoint.save_buffer=false"])
+    assert list(cfg.current.intensity_range) == [0.0, 1.0]
+
+
+def test_wandb_mode_does_not_leak_past_the_job(tmp_path, monkeypatch):
+    from auv_torchrl.training.logging import make_logger, restore_wandb_mode
+
+    monkeypatch.delenv("WANDB_MODE", raising=False)
+    cfg = compose_tiny(["logger=wandb"])
+    logger, saved = make_logger(cfg, tmp_path, {"seed": 0})
+    try:
+        assert os.environ.get("WANDB_MODE") in ("offline", "dryrun")
+        logger.log_scalar("x", 1.0, step=1)
+    finally:
+        logger.shutdown()
+        restore_wandb_mode(saved)
+    assert "WANDB_MODE" not in os.environ
+    assert list(tmp_path.rglob("*.wandb")), "no offline wandb run written"
+
+
+def _progress(run_dir: Path) -> dict:
+    try:
+        return json.loads((run_dir / "progress.json").read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def _wait_for(fn, timeout):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        val = fn()
+        if val:
+            return val
+        time.sleep(0.2)
+    raise AssertionError("timed out waiting")
+
+
+@pytest.mark.slow
+def test_sigkill_loses_at_most_one_checkpoint_interval_and_resume_restores(tmp_path):
+    from torchrl.checkpoint import Checkpoint
+
+    run_dir = tmp_path / "run"
+    every = 200
+    args = [*TINY, "collector.total_frames=1200", f"checkpoint.every_frames={every}", "eval.every_frames=0"]
+    env = dict(os.environ, MUJOCO_GL="egl", PYOPENGL_PLATFORM="egl", AUV_NO_PROGRESS="1")
+    proc = subprocess.Popen([PY, "-m", "auv_torchrl.train", *args, f"hydra.run.dir={run_dir}"], cwd=REPO,
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    try:
+        _wait_for(lambda: _progress(run_dir).get("frames", 0) >= 700, 240)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    killed_at = _progress(run_dir)["frames"]
+    from auv_torchrl.training.loop import resolve_resume
+
+    ckpt = resolve_resume(run_dir)
+    saved = Checkpoint.read_component(ckpt, "run_state")
+    assert killed_at - saved["frames"] <= every, (killed_at, saved)
+    # resume without collecting more: the final policy is exactly the checkpointed actor
+    proc = run_train([f"resume={run_dir}", f"collector.total_frames={saved['frames']}", "eval.every_frames=0"],
+                     tmp_path / "resume1")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert f"at step {saved['frames']}" in proc.stderr + proc.stdout
+    from auv_torchrl.agents.policy_io import read_policy_file
+
+    policy = read_policy_file(run_dir / "policy.pt")["state_dict"]
+    agents_state = Checkpoint.read_component(ckpt, "agents")
+    for k, v in policy.items():
+        torch.testing.assert_close(v, agents_state[f"actor.{k}"], rtol=0, atol=0)
+    # resume to the end: counters continue from the checkpoint
+    proc = run_train([f"resume={run_dir}"], tmp_path / "resume2")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["frames"] == 1200 and summary["updates"] > saved["updates"]

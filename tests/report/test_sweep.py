@@ -1,0 +1,76 @@
+"""A tiny Table 1 sweep and a tiny robust sweep, end to end: real training, auv-eval, auv-report (slow)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import imageio.v3 as iio
+import pytest
+from test_report import cell_text, md_rows
+
+REPO = Path(__file__).resolve().parents[2]
+TINY = [  # a few hundred frames on a short episode: the pipeline runs, nothing is learned
+    "collector.num_workers=1",
+    "collector.frames_per_batch=50",
+    "env.max_steps=20",
+    "algo.init_random_frames=50",
+    "algo.batch_size=16",
+    "buffer.size=1000",
+    "checkpoint.save_buffer=false",
+]
+
+
+def _run(script, tmp_path, **env):
+    e = dict(os.environ, BIN=str(Path(sys.executable).parent), FRAMES="100", EPISODES="2",
+             TRAIN_EVAL_EPISODES="1", EVAL_EVERY="100", AUV_NO_PROGRESS="1", **env)  # fmt: skip
+    r = subprocess.run(["bash", str(REPO / "launch" / script), *TINY], env=e, capture_output=True, text=True,
+                       cwd=tmp_path, timeout=900)  # fmt: skip
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    return r
+
+
+@pytest.mark.slow
+def test_tiny_table1_and_robust_sweeps_end_to_end(tmp_path):
+    sweep = tmp_path / "table1"
+    _run("table1.sh", tmp_path, SWEEP_DIR=str(sweep), INTENSITIES="0.25,1.0", VIDEO="1")
+    jobs = sorted(p.name for p in (sweep / "train").iterdir() if p.is_dir())
+    assert jobs == ["i0.25_s0", "i1.0_s0"]
+    for job in jobs:
+        assert (sweep / "train" / job / "policy.pt").is_file()
+        assert list((sweep / "train" / job / "eval").glob("step_*.json"))  # the learning curve
+    report = sweep / "report"
+    assert {"report.md", "table1.png", "trajectories.png", "learning_curve.png", "episode.gif"} <= {
+        p.name for p in report.iterdir()
+    }
+    text = (report / "report.md").read_text()
+    rows = md_rows(text, "## sac beside the letter")
+    for col, job in ((0, "i0.25_s0"), (6, "i1.0_s0")):
+        ev = json.loads((sweep / "train" / job / "eval.json").read_text())
+        assert ev["policy"] == "checkpoint" and ev["episodes"] == 2 and ev["route_seeds"] == "held-out"
+        for a in range(3):
+            k = round(ev["per_agent"][a]["success_rate"] * 2)
+            assert rows[f"AUV{a + 1}"][col] == cell_text(k, 2)
+    assert [rows[r][2] for r in ("AUV1", "AUV2", "AUV3", "Average")] == ["n/a"] * 4  # 0.5 m/s not run
+    for name in ("los", "random"):
+        assert f"## {name} (baseline" in text
+    frames = iio.imread(report / "episode.gif", index=None)
+    assert frames.ndim == 4 and frames.shape[1:] == (240, 320, 3) and len(frames) >= 2
+
+    robust = tmp_path / "robust"
+    _run("robust.sh", tmp_path, SWEEP_DIR=str(robust), INTENSITIES="0.25,1.0", BASELINES="0", REPORT="0")
+    evals = sorted(p.name for p in (robust / "train" / "dr_s0").glob("eval_i*.json"))
+    assert evals == ["eval_i0.25.json", "eval_i1.0.json"]
+    out = tmp_path / "both"
+    r = subprocess.run([str(Path(sys.executable).parent / "auv-report"), str(sweep), str(robust), "--out",
+                        str(out)], capture_output=True, text=True)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    text = (out / "report.md").read_text()
+    assert "## sac-robust (policy, evaluated the same way)" in text
+    robust_rows = md_rows(text, "## sac-robust")
+    assert robust_rows["Average"][1] == "n/a" and robust_rows["Average"][0] != "n/a"
+    lc = iio.imread(out / "learning_curve.png")
+    assert lc.shape[1] > lc.shape[0]  # one panel per (policy, intensity): 0.25, 1.0, domain-randomised

@@ -84,7 +84,7 @@ def test_pipe_mask_matches_opengl_over_random_poses(size):
     assert np.mean(agree) >= 0.97, np.round(agree, 3)
 
 
-def test_own_body_is_excluded(scene):
+def test_own_body_is_excluded():
     model = mujoco.MjModel.from_xml_string(demo_scene_xml(mount=True))
     data = mujoco.MjData(model)
     _set_pose(model, data, np.array([-20.0, 0.0, 3.0]), np.array([1.0, 0, 0, 0]))

@@ -42,17 +42,21 @@ class Hydrodynamics:
     ) -> np.ndarray:
         """World-frame [force, torque] [N, 6] for rotations R [N, 3, 3] (world from body), linear velocity
         v [N, 3] (world), angular velocity w_body [N, 3] (body), current [N, 3] (world), action [N] int."""
-        vr = np.einsum("nji,nj->ni", R, v - current)  # relative velocity, body frame
+        Rt = R.transpose(0, 2, 1)
+        vr = (Rt @ (v - current)[:, :, None])[:, :, 0]  # relative velocity, body frame
         f_drag = -(self.lin + self.quad * np.abs(vr)) * vr
-        f_body = f_drag + self.action_force[action]
         t_body = -(self.alin + self.aquad * np.abs(w_body)) * w_body
         t_body[:, 2] += self.fin * np.maximum(vr[:, 0], 0.0) * vr[:, 1]
+        # body -> world for [thrust + drag, drag, torque] in one product
+        stack = np.stack([f_drag + self.action_force[action], f_drag, t_body], axis=2)  # [N, 3, 3]
+        world = R @ stack
         out = np.empty((len(v), 6))
-        out[:, :3] = np.einsum("nij,nj->ni", R, f_body)
+        out[:, :3] = world[:, :, 0]
         zb = R[:, :, 2]
-        t_world = np.einsum("nij,nj->ni", R, t_body)
-        t_world[:, 0] += self.restoring * zb[:, 1]
-        t_world[:, 1] -= self.restoring * zb[:, 0]
-        t_world += self.cp_height * np.cross(zb, np.einsum("nij,nj->ni", R, f_drag))
-        out[:, 3:] = t_world
+        fd = world[:, :, 1]
+        h = self.cp_height
+        t = world[:, :, 2]
+        out[:, 3] = t[:, 0] + self.restoring * zb[:, 1] + h * (zb[:, 1] * fd[:, 2] - zb[:, 2] * fd[:, 1])
+        out[:, 4] = t[:, 1] - self.restoring * zb[:, 0] + h * (zb[:, 2] * fd[:, 0] - zb[:, 0] * fd[:, 2])
+        out[:, 5] = t[:, 2] + h * (zb[:, 0] * fd[:, 1] - zb[:, 1] * fd[:, 0])
         return out

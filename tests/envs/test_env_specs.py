@@ -81,7 +81,7 @@ def test_rollout_ends_when_every_auv_is_done():
 
 def test_same_seed_same_rollout_bit_for_bit():
     def run(seed):
-        e = make_env(SMALL, seed=seed)
+        e = make_env(["env.camera.size=16"], seed=seed)  # default current: the packaged ROMS file
         torch.manual_seed(0)
         r = e.rollout(25, break_when_any_done=False)
         e.close()

@@ -154,3 +154,15 @@ def test_out_of_range_action_is_refused(make, bad):
     env.reset()
     with pytest.raises(ValueError, match="0..5"):
         env.step(np.array([0, bad, 0]))
+
+
+def test_observation_is_the_state_after_the_step(make):
+    env, _ = make(["current=uniform", "current.intensity=0.5"])
+    env.reset()
+    task = env.task
+    for a in ([4, 4, 4], [2, 0, 5], [3, 1, 4]):
+        ts = env.step(np.array(a))
+        q = env.physics.data.qpos[task._bound[2]]
+        np.testing.assert_array_equal(ts.observation["position"], q[:, :3])
+        cur = task.field.velocity(env.physics.data.time, q[:, :3])
+        np.testing.assert_array_equal(ts.observation["current"], cur)

@@ -3,7 +3,8 @@
     python -m auv_torchrl.ocean.bench       (or `auv-bench --only current`)
 
 Each kind is measured in the same process, interleaved (uniform, roms, ... repeated), so the figures are
-side by side under the same load; the median over repeats is reported, with the best one.
+side by side under the same load; the median over repeats is reported, with the best one, and the
+median CPU time of the thread (what a query costs when other jobs share the cores).
 """
 
 from __future__ import annotations
@@ -26,14 +27,15 @@ KINDS = {
 }
 
 
-def _time_queries(field, points, n: int) -> float:
-    """Seconds per query over n queries at increasing times (as the simulator calls it)."""
+def _time_queries(field, points, n: int) -> tuple[float, float]:
+    """(wall, CPU) seconds per query over n queries at increasing times (as the simulator calls it). The
+    CPU time of this thread excludes the time spent waiting for a core while other jobs run."""
     v = field.velocity
     ts = np.linspace(0.0, DURATION, n).tolist()
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.thread_time()
     for t in ts:
         v(t, points)
-    return (time.perf_counter() - start) / n
+    return (time.perf_counter() - start) / n, (time.thread_time() - cpu) / n
 
 
 def bench_current_query(n: int = 20_000, repeats: int = 7, seed: int = 0) -> dict:
@@ -51,15 +53,19 @@ def bench_current_query(n: int = 20_000, repeats: int = 7, seed: int = 0) -> dic
     lo = np.array([b[0] for b in BOX])
     hi = np.array([b[1] for b in BOX])
     points = lo + (hi - lo) * rng.random((3, 3))
-    samples: dict[str, list[float]] = {k: [] for k in fields}
+    wall: dict[str, list[float]] = {k: [] for k in fields}
+    cpu: dict[str, list[float]] = {k: [] for k in fields}
     for f in fields.values():  # warm-up
         _time_queries(f, points, min(n, 1000))
     for _ in range(repeats):
         for name, f in fields.items():
-            samples[name].append(1e6 * _time_queries(f, points, n))
-    for name, s in samples.items():
-        out[f"{name}_us_per_query"] = round(float(np.median(s)), 2)
-        out[f"{name}_us_best"] = round(float(np.min(s)), 2)
+            w, c = _time_queries(f, points, n)
+            wall[name].append(1e6 * w)
+            cpu[name].append(1e6 * c)
+    for name in fields:
+        out[f"{name}_us_per_query"] = round(float(np.median(wall[name])), 2)
+        out[f"{name}_us_best"] = round(float(np.min(wall[name])), 2)
+        out[f"{name}_cpu_us_per_query"] = round(float(np.median(cpu[name])), 2)
     out["build_ms"] = {k: round(v, 1) for k, v in build_ms.items()}
     out["start_episode_ms"] = {k: round(v, 1) for k, v in episode_ms.items()}
     out["target_us"] = 20.0

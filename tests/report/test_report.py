@@ -263,3 +263,15 @@ def test_checkpoint_eval_elsewhere_finds_its_training_run(tmp_path):
     assert "## sac-robust beside the letter" in text
     assert (out / "cameras.gif").read_bytes() == b"GIF89a"
     assert "[cameras.gif](cameras.gif)" in text
+
+
+def test_video_errors_are_named_before_anything_is_written(sweep, tmp_path, capsys):
+    # the fixture's runs carry an empty policy.pt and a config without an env group: named, exit 2
+    out = tmp_path / "rep"
+    _fails([sweep, "--video", "--out", out], capsys, "env")
+    assert not out.exists() and not list(tmp_path.glob(".report-*"))
+    _fails([sweep, "--video", "--video-run", tmp_path, "--out", out], capsys, "has no policy.pt")
+    bare = make_sweep(tmp_path / "bare", curves=False)
+    for p in bare.rglob("policy.pt"):
+        p.unlink()
+    _fails([bare, "--video"], capsys, "--video: no run dir with policy.pt")

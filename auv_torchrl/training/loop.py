@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -107,8 +108,11 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
     ckpt_dir = run_dir / "checkpoints"
 
     agents = make_agents(cfg)
-    replay = CompactReplay(int(cfg.buffer.size), int(cfg.algo.batch_size),
-                           cfg.buffer.scratch_dir or run_dir / "replay", compact=bool(cfg.buffer.compact))
+    scratch = Path(cfg.buffer.scratch_dir or run_dir / "replay")
+    if scratch.exists():  # a previous (killed) process's memmaps: the checkpoint holds the buffer to restore
+        shutil.rmtree(scratch)
+    replay = CompactReplay(int(cfg.buffer.size), int(cfg.algo.batch_size), scratch,
+                           compact=bool(cfg.buffer.compact))
     state = {"frames": 0, "updates": 0, "episodes": 0, "last_success": None, "last_eval": None}
     logger_state = None
     if resume_path is not None:

@@ -146,13 +146,12 @@ class CurrentField:
     def strength(self) -> float:
         """Mean horizontal speed of the deterministic part (times `scale`) over the box and the window,
         by the midpoint rule on STRENGTH_NX^2 x STRENGTH_NZ cells x STRENGTH_NT time steps."""
-        pts = strength_points(self.box)
-        times = strength_times(self.duration_s)
-        total = 0.0
-        for t in times:
-            v = self._native(float(t), pts)
-            total += float(np.mean(np.hypot(v[:, 0], v[:, 1])))
-        return self.scale * total / len(times)
+        v = self._native_at_times(strength_times(self.duration_s), strength_points(self.box))  # [T, P, 3]
+        return self.scale * float(np.mean(np.hypot(v[..., 0], v[..., 1])))
+
+    def _native_at_times(self, times: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """The deterministic part at every (time, point): [T, P, 3]. Subclasses may vectorise it."""
+        return np.stack([self._native(float(t), points) for t in times])
 
 
 def strength_points(box: Box) -> np.ndarray:

@@ -21,6 +21,7 @@ from auv_torchrl.ocean.vertical import s_levels, stretching, z_levels
 
 TIME_OUTSIDE = ("error", "clamp", "periodic")
 BOTTOM = ("log", "constant")
+CACHE_BYTES = 32 * 2**20  # decoded snapshots kept per reader (the whole packaged file fits)
 
 
 def _filled(a) -> np.ndarray:
@@ -291,8 +292,8 @@ class RomsData:
         w = np.where(self.mask & np.isfinite(w), w, 0.0)
         zeta = np.where(np.isfinite(zeta), zeta, 0.0)
         self._cache[it] = out = (ue, vn, w, zeta)
-        if len(self._cache) > 16:
-            self._cache.pop(next(iter(self._cache)))
+        while len(self._cache) > 1 and len(self._cache) * sum(a.nbytes for a in out) > CACHE_BYTES:
+            self._cache.pop(next(iter(self._cache)))  # oldest first
         return out
 
     def z_rho(self, it: int) -> np.ndarray:
@@ -338,8 +339,9 @@ class RomsData:
         return fi, fj
 
     def sample_index(self, it, fi=None, fj=None, z=None, hab=None, strict: bool = True) -> np.ndarray:
-        """Velocity [M, 3] at snapshot it, fractional rho indices (fi, fj) and either z (m, up) or height
-        above the seabed hab (m). strict: a point below the seabed or above the sea surface is an
+        """Velocity at snapshot it, at the columns of fractional rho indices (fi, fj) [M] and either z (m,
+        up) or height above the seabed hab (m), each [M] or [L, M] (L heights per column); returns
+        [L * M, 3] (l major). strict: a point below the seabed or above the sea surface is an
         OutOfDomainError; otherwise below the seabed is 0 m/s and above the surface is the surface value."""
         ue, vn, w, zeta = self.snapshot(it)
         if fi is None:
@@ -351,26 +353,27 @@ class RomsData:
         zr = z_levels(self.vtransform, self.s_rho, self.cs_r, self.hc, hs, zt)  # [N, M]
         zw = z_levels(self.vtransform, self.s_w, self.cs_w, self.hc, hs, zt)  # [N+1, M]
         if z is None:
-            z = -h + np.broadcast_to(np.asarray(hab, dtype=np.float64), h.shape)
-        z = np.broadcast_to(np.asarray(z, dtype=np.float64), h.shape)
+            z = -h + np.asarray(hab, dtype=np.float64)
+        z = np.asarray(z, dtype=np.float64)
+        z = np.broadcast_to(z, (z.size // h.size if z.ndim == 2 else 1, h.size))  # [L, M]
         under = z < -h - 1e-9
         if under.any() and strict:
-            b = int(np.argmax(under))
+            b = np.unravel_index(np.argmax(under), under.shape)
             raise OutOfDomainError(
-                f"{self.name}: depth {-z[b]:.2f} m is below the seabed ({h[b]:.2f} m) there"
+                f"{self.name}: depth {-z[b]:.2f} m is below the seabed ({h[b[1]]:.2f} m) there"
             )
         if not strict:
             z = np.minimum(z, zt)
         elif (z > zt + 1e-9).any():
-            b = int(np.argmax(z > zt + 1e-9))
+            b = np.unravel_index(np.argmax(z > zt + 1e-9), z.shape)
             raise OutOfDomainError(
-                f"{self.name}: depth {-z[b]:.2f} m is above the sea surface ({-zt[b]:.2f} m)"
+                f"{self.name}: depth {-z[b]:.2f} m is above the sea surface ({-zt[b[1]]:.2f} m)"
             )
-        out = np.empty((h.size, 3))
+        out = np.empty(z.shape + (3,))
         cols_u, cols_v = bilinear(ue, fi, fj), bilinear(vn, fi, fj)  # [N, M]
-        out[:, 0] = _interp_z(z, zr, cols_u)
-        out[:, 1] = _interp_z(z, zr, cols_v)
-        out[:, 2] = _interp_z(z, zw, bilinear(w, fi, fj))
+        out[..., 0] = _interp_z(z, zr, cols_u)
+        out[..., 1] = _interp_z(z, zr, cols_v)
+        out[..., 2] = _interp_z(z, zw, bilinear(w, fi, fj))
         below = z < zr[0]
         if below.any():
             if self.bottom == "log":
@@ -380,10 +383,12 @@ class RomsData:
                 fac[hab_p <= self.z0 * (1 + 1e-9)] = 0.0  # no slip below the roughness length
             else:
                 fac = np.ones_like(z)
-            out[below, 0] = cols_u[0, below] * fac[below]
-            out[below, 1] = cols_v[0, below] * fac[below]
+            bottom_u = np.broadcast_to(cols_u[0], z.shape)
+            bottom_v = np.broadcast_to(cols_v[0], z.shape)
+            out[below, 0] = bottom_u[below] * fac[below]
+            out[below, 1] = bottom_v[below] * fac[below]
         out[under] = 0.0
-        return out
+        return out.reshape(-1, 3)
 
     def sample(self, t, lon, lat, depth=None, hab=None) -> np.ndarray:
         """Velocity [M, 3] at time t (s since reference or ISO-8601), lon/lat (degrees) and depth (m below
@@ -411,10 +416,10 @@ class RomsData:
 
 
 def _interp_z(z: np.ndarray, zl: np.ndarray, val: np.ndarray) -> np.ndarray:
-    """Per column m: linear interpolation of val[:, m] on the increasing levels zl[:, m] at z[m]; constant
-    beyond the first/last level."""
-    k = np.clip((zl <= z[None, :]).sum(axis=0) - 1, 0, zl.shape[0] - 2)
-    m = np.arange(z.size)
+    """Per column m: linear interpolation of val[:, m] on the increasing levels zl[:, m] at the heights
+    z[:, m] ([L, M]); constant beyond the first/last level."""
+    k = np.clip((zl[None, :, :] <= z[:, None, :]).sum(axis=1) - 1, 0, zl.shape[0] - 2)  # [L, M]
+    m = np.arange(z.shape[1])[None, :]
     z0, z1 = zl[k, m], zl[k + 1, m]
     a = np.clip((z - z0) / np.where(z1 > z0, z1 - z0, 1.0), 0.0, 1.0)
     return (1 - a) * val[k, m] + a * val[k + 1, m]

@@ -136,12 +136,11 @@ class RomsCurrent(CurrentField):
             raise ConfigError(
                 f"the operating box mapped with spatial_scale {self.spatial_scale} leaves the ROMS grid: {e}"
             ) from None
-        self._fi = np.tile(fi, NZ)  # node order: z slowest, then y, then x
-        self._fj = np.tile(fj, NZ)
-        if self.depth_reference == "local":
-            self._hab = np.repeat(self._zs, NXY * NXY)
-        else:
-            self._hab = _h_at(self.data, self._fi, self._fj) - self.h_anchor + np.repeat(self._zs, NXY * NXY)
+        self._fi, self._fj = fi, fj  # node columns (y slowest, then x); heights [NZ, columns]: z slowest
+        hab = np.repeat(self._zs[:, None], NXY * NXY, axis=1)
+        if self.depth_reference == "anchor":
+            hab = hab + (_h_at(self.data, fi, fj) - self.h_anchor)[None, :]
+        self._hab = hab
         self._ox, self._oy = self._xs[0], self._ys[0]
         self._ix, self._iy = (
             (NXY - 1) / (self._xs[-1] - self._xs[0]),
@@ -259,7 +258,14 @@ class RomsCurrent(CurrentField):
             )
         return np.matmul(np.array(ws).reshape(n, 1, 16), self._pairs.take(idx, 0)).reshape(n, 3)
 
-    def _interp_many(self, k: int, ft: float, p: np.ndarray) -> np.ndarray:
+    def _native_at_times(self, times: np.ndarray, points: np.ndarray) -> np.ndarray:
+        kf = [self._time(float(t)) for t in times]
+        k = np.repeat([a for a, _ in kf], len(points))
+        ft = np.repeat([b for _, b in kf], len(points))[:, None]
+        return self._interp_many(k, ft, np.tile(points, (len(times), 1))).reshape(len(times), len(points), 3)
+
+    def _interp_many(self, k, ft, p: np.ndarray) -> np.ndarray:
+        """Vectorised 4-D interpolation; k, ft: one time (scalars) or one per point ([N], [N, 1])."""
         q = np.empty((p.shape[0], 3))
         q[:, 0] = (p[:, 0] - self._ox) * self._ix
         q[:, 1] = (p[:, 1] - self._oy) * self._iy
@@ -268,8 +274,9 @@ class RomsCurrent(CurrentField):
         i = np.minimum(q.astype(np.intp), (self._max - 1).astype(np.intp))
         f = q - i
         w = np.where(self._bits[None], f[:, None, :], 1.0 - f[:, None, :]).prod(axis=2)  # [N, 8]
-        idx = (i @ self._strides + k * self._tstride)[:, None] + self._off[None, :]  # [N, 8]
+        idx = (i @ self._strides + np.asarray(k) * self._tstride)[:, None] + self._off[None, :]  # [N, 8]
         g = self._grid
+        ft = np.asarray(ft, dtype=np.float64).reshape(-1, 1, 1) if np.ndim(ft) else ft
         v = (1.0 - ft) * g[idx] + ft * g[idx + self._tstride]  # [N, 8, 3]
         return np.einsum("nc,ncd->nd", w, v)
 

@@ -50,7 +50,12 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         default=None,
         help="log table and figures to the sweep's wandb group (default: when the runs used logger=wandb)",
     )
-    p.add_argument("--wandb-mode", default="offline", choices=("offline", "online", "disabled"))
+    p.add_argument(
+        "--wandb-mode",
+        default=None,
+        choices=("offline", "online", "disabled"),
+        help="default: the runs' logger.mode, else offline",
+    )
     return p.parse_args(argv)
 
 
@@ -172,9 +177,9 @@ def render(args: argparse.Namespace) -> tuple[Path, list[str]]:
             ((cfg or {}).get("logger") or {}).get("backend") == "wandb" for cfg in inputs.runs.values()
         )
     if use_wandb and args.wandb_mode != "disabled":
-        from auv_torchrl.report.wandb_log import log_report
+        from auv_torchrl.report.wandb_log import log_report, sweep_mode
 
-        log_report(out, tables, inputs, mode=args.wandb_mode)
+        log_report(out, tables, inputs, mode=args.wandb_mode or sweep_mode(inputs))
     return out, written
 
 

@@ -21,6 +21,12 @@ def sweep_group(inputs: Inputs) -> tuple[str, str]:
     return project, group
 
 
+def sweep_mode(inputs: Inputs) -> str:
+    """The runs' wandb mode (logger.mode), offline unless every run that says one says online."""
+    modes = {((cfg or {}).get("logger") or {}).get("mode") for cfg in inputs.runs.values()} - {None}
+    return "online" if modes == {"online"} else "offline"
+
+
 def table_rows(tables: list[Table]) -> tuple[list[str], list[list]]:
     cols = ["policy", "row", "intensity", "success_rate", "ci_low", "ci_high", "episodes", "seeds", "letter"]
     rows = []

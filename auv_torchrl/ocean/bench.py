@@ -39,7 +39,8 @@ def _time_queries(field, points, n: int) -> tuple[float, float]:
 
 
 def bench_current_query(n: int = 20_000, repeats: int = 7, seed: int = 0) -> dict:
-    """Microseconds per 3-point velocity query for each kind, plus build and per-episode costs (ms)."""
+    """Microseconds per 3-point velocity query for each kind, plus build (wall ms) and start_episode
+    (CPU ms, the per-episode resample) costs."""
     rng = np.random.default_rng(seed)
     out: dict = {"points_per_query": 3, "queries_per_repeat": n, "repeats": repeats}
     fields, build_ms, episode_ms = {}, {}, {}
@@ -47,9 +48,12 @@ def bench_current_query(n: int = 20_000, repeats: int = 7, seed: int = 0) -> dic
         t0 = time.perf_counter()
         fields[name] = make_current_field(cfg, BOX, DURATION)
         build_ms[name] = 1e3 * (time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        fields[name].start_episode(np.random.default_rng(1))
-        episode_ms[name] = 1e3 * (time.perf_counter() - t0)
+        for s in range(3):  # warm the snapshot cache a little, then time fresh windows (CPU time)
+            fields[name].start_episode(np.random.default_rng(100 + s))
+        t0 = time.thread_time()
+        for s in range(5):
+            fields[name].start_episode(np.random.default_rng(s))
+        episode_ms[name] = 1e3 * (time.thread_time() - t0) / 5
     lo = np.array([b[0] for b in BOX])
     hi = np.array([b[1] for b in BOX])
     points = lo + (hi - lo) * rng.random((3, 3))
@@ -67,7 +71,7 @@ def bench_current_query(n: int = 20_000, repeats: int = 7, seed: int = 0) -> dic
         out[f"{name}_us_best"] = round(float(np.min(wall[name])), 2)
         out[f"{name}_cpu_us_per_query"] = round(float(np.median(cpu[name])), 2)
     out["build_ms"] = {k: round(v, 1) for k, v in build_ms.items()}
-    out["start_episode_ms"] = {k: round(v, 1) for k, v in episode_ms.items()}
+    out["start_episode_cpu_ms"] = {k: round(v, 1) for k, v in episode_ms.items()}
     out["target_us"] = 20.0
     out["load_avg_1min"] = round(os.getloadavg()[0], 2)  # other jobs on the cores inflate every figure
     return out

@@ -201,7 +201,10 @@ def summary_markdown(tables: list[Table]) -> str:
 
 
 def inputs_markdown(tables: list[Table], base: Path | None) -> str:
-    lines = ["| policy | intensity (m/s) | seed | episodes | file |", "| --- | --- | --- | --- | --- |"]
+    lines = [
+        "| policy | intensity (m/s) | seed | episodes | routes | file |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
     for t in tables:
         for r in sorted(t.results, key=lambda r: (r.intensity, r.seed is None, r.seed)):
             p = r.path
@@ -211,5 +214,6 @@ def inputs_markdown(tables: list[Table], base: Path | None) -> str:
                 except ValueError:
                     pass
             seed = "n/a" if r.seed is None else str(r.seed)
-            lines.append(_row([t.label, f"{r.intensity:.2f}", seed, str(r.episodes), f"`{p}`"]))
+            routes = str(r.raw.get("route_seeds", "n/a"))
+            lines.append(_row([t.label, f"{r.intensity:.2f}", seed, str(r.episodes), routes, f"`{p}`"]))
     return "\n".join(lines)

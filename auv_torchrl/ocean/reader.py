@@ -67,10 +67,17 @@ class RomsData:
         )
         self.name = ", ".join(str(p) for p in self.paths)
         self._ds = [self._open(p) for p in self.paths]
-        self._read_grid(self._ds[0], self.paths[0])
-        self._read_times()
         self._cache: dict[int, tuple] = {}
-        self.sample_index(0)  # validates the first snapshot (all-NaN velocity, ...)
+        try:
+            self._read_grid(self._ds[0], self.paths[0])
+            self._read_times()
+            self.sample_index(0)  # validates the first snapshot (all-NaN velocity, ...)
+        except (OSError, RuntimeError, IndexError, KeyError) as e:
+            self.close()
+            raise OceanDataError(f"{self.name}: cannot read ({e}); is a file truncated or damaged?") from None
+        except OceanDataError:
+            self.close()
+            raise
 
     # ---- opening and validation ------------------------------------------------------------------
     @staticmethod
@@ -116,6 +123,15 @@ class RomsData:
             warnings.warn(f"{path}: no 'angle' variable; assuming the grid is not rotated", stacklevel=3)
         self.mask_u = (_filled(ds["mask_u"][...]) > 0.5) if "mask_u" in ds.variables else None
         self.mask_v = (_filled(ds["mask_v"][...]) > 0.5) if "mask_v" in ds.variables else None
+        for name, m, shape in (
+            ("mask_u", self.mask_u, (ny, nx - 1)),
+            ("mask_v", self.mask_v, (ny - 1, nx)),
+            ("angle", self.angle, (ny, nx)),
+        ):
+            if m is not None and m.shape != shape:
+                raise OceanDataError(
+                    f"{path}: {name} must be {shape} on a C-grid with rho {ny}x{nx}, got {m.shape}"
+                )
         u, v = ds["u"], ds["v"]
         if u.ndim != 4 or v.ndim != 4:
             raise OceanDataError(f"{path}: u and v must be 4-D (ocean_time, s_rho, eta, xi)")
@@ -194,8 +210,13 @@ class RomsData:
                 raise OceanDataError(f"{path}: cannot read ocean_time ({e})") from None
             units = getattr(var, "units", self.time_units)
             if units != self.time_units:
-                dates = cftime.num2date(t, units, getattr(var, "calendar", self.calendar))
-                t = np.asarray(cftime.date2num(dates, self.time_units, self.calendar), dtype=np.float64)
+                try:
+                    dates = cftime.num2date(t, units, getattr(var, "calendar", self.calendar))
+                    t = np.asarray(cftime.date2num(dates, self.time_units, self.calendar), dtype=np.float64)
+                except (ValueError, TypeError) as e:
+                    raise OceanDataError(
+                        f"{path}: ocean_time units {units!r} cannot be converted ({e})"
+                    ) from None
             if t.size == 0 or not np.isfinite(t).all():
                 raise OceanDataError(f"{path}: ocean_time is empty or has fill values")
             if "seconds" not in self.time_units.split(" since")[0]:

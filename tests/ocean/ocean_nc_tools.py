@@ -6,10 +6,12 @@ import netCDF4
 import numpy as np
 
 
-def copy_nc(src, dst, drop=(), replace=None, alias=None):
+def copy_nc(src, dst, drop=(), replace=None, alias=None, attrs=None):
     """Copy src to dst. drop: variable names left out; replace: {name: fn(raw ndarray) -> raw ndarray};
-    alias: {new_name: existing_name} written as a copy of that variable (replacing new_name)."""
+    alias: {new_name: existing_name} written as a copy of that variable (replacing new_name);
+    attrs: {name: {attribute: value}} set on the copy."""
     replace = replace or {}
+    attrs_new = attrs or {}
     alias = alias or {}
     with netCDF4.Dataset(src) as s, netCDF4.Dataset(dst, "w", format="NETCDF4") as d:
         s.set_auto_maskandscale(False)
@@ -23,7 +25,7 @@ def copy_nc(src, dst, drop=(), replace=None, alias=None):
             fill = attrs.pop("_FillValue", None)
             out = d.createVariable(name, var.dtype, var.dimensions, fill_value=fill)
             out.set_auto_maskandscale(False)
-            out.setncatts(attrs)
+            out.setncatts({**attrs, **attrs_new.get(name, {})})
             data = var[...]
             if name in replace:
                 data = np.asarray(replace[name](np.array(data)), dtype=var.dtype)

@@ -131,3 +131,34 @@ def test_no_warning_noise_on_good_files(roms_files):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         RomsData(roms_files).close()
+
+
+def test_files_with_other_time_units_are_converted(roms_files, tmp_path):
+    """Concatenation converts each file's ocean_time to the first file's units (here hours since another
+    reference): the result equals reading the originals."""
+    ref = RomsData(roms_files)
+    hours = copy_nc(
+        roms_files[1],
+        tmp_path / "f2_hours.nc",
+        replace={"ocean_time": lambda t: (t - ref.time[0]) / 3600.0},
+        attrs={"ocean_time": {"units": "hours since 2021-06-30 01:00:00"}},
+    )
+    r = RomsData([roms_files[0], hours])
+    np.testing.assert_allclose(r.time, ref.time, atol=1e-3)
+    t = 0.5 * (ref.time[2] + ref.time[3])
+    np.testing.assert_allclose(
+        r.sample(t, 5.67, 59.03, depth=2.0), ref.sample(t, 5.67, 59.03, depth=2.0), atol=1e-9
+    )
+
+
+def test_mask_of_the_wrong_shape(roms_files, tmp_path):
+    path = broken(roms_files, tmp_path, alias={"mask_u": "mask_v"})
+    with pytest.raises(OceanDataError, match="mask_u must be"):
+        RomsData(path)
+
+
+def test_grids_that_differ(roms_files, tmp_path):
+    deeper = copy_nc(roms_files[1], tmp_path / "f2.nc", replace={"h": lambda h: h + 1.0})
+    with pytest.raises(OceanDataError, match="bathymetry h differs") as e:
+        RomsData([roms_files[0], deeper])
+    assert str(deeper) in str(e.value)

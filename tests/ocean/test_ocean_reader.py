@@ -219,3 +219,29 @@ def test_matches_the_figures_in_source_md(roms_files):
     r = RomsData(roms_files)
     z = np.concatenate([r.z_rho(k)[:, r.mask] for k in range(r.time.size)], axis=None)
     assert z.min() == pytest.approx(-67.0, abs=0.06) and z.max() == pytest.approx(0.05, abs=0.01)
+
+
+def test_vtransform_1_file_without_cs_curves(roms_files, tmp_path):
+    """A variant of the real file with Vtransform 1, hc = 5 m and no Cs_r/Cs_w: the reader rebuilds the
+    curves from Vstretching/theta_s/theta_b (equal to the original file's) and the Vtransform 1 depths."""
+    from ocean_nc_tools import copy_nc
+
+    from auv_torchrl.errors import OceanDataError
+
+    src = roms_files[0]
+    v1 = copy_nc(
+        src,
+        tmp_path / "vt1.nc",
+        drop={"Cs_r", "Cs_w"},
+        replace={"Vtransform": lambda a: a * 0 + 1, "hc": lambda a: a * 0 + 5.0},
+    )
+    r = RomsData(v1)
+    np.testing.assert_allclose(r.cs_r, read(src, "Cs_r"), atol=1e-12)
+    np.testing.assert_allclose(r.cs_w, read(src, "Cs_w"), atol=1e-12)
+    h, zeta = read(src, "h"), np.nan_to_num(read(src, "zeta")[1])
+    s, c = read(src, "s_rho")[:, None, None], read(src, "Cs_r")[:, None, None]
+    z0 = 5.0 * s + (h - 5.0) * c
+    np.testing.assert_allclose(r.z_rho(1)[:, r.mask], (z0 + zeta * (1 + z0 / h))[:, r.mask], atol=1e-9)
+    bad = copy_nc(src, tmp_path / "vt1_hc.nc", replace={"Vtransform": lambda a: a * 0 + 1})
+    with pytest.raises(OceanDataError, match="Vtransform 1 needs hc"):
+        RomsData(bad)

@@ -148,3 +148,11 @@ def test_info_and_probe_cli_on_the_packaged_file():
     ue, vn, _, _ = r.snapshot(5)
     assert got["u_east"] == pytest.approx(ue[lev, j, i], abs=1e-9)
     assert got["v_north"] == pytest.approx(vn[lev, j, i], abs=1e-9)
+
+
+def test_packaged_file_is_what_synth_writes(tmp_path):
+    """The shipped default is reproducible: `auv-ocean synth OUT --seed 0 --days 3` writes the same data."""
+    out = tmp_path / "again.nc"
+    assert main(["synth", str(out), "--seed", "0", "--days", "3"]) == 0
+    for name in ("h", "mask_rho", "lon_rho", "ocean_time", "u", "v", "w", "zeta"):
+        np.testing.assert_array_equal(read(out, name), read(DEFAULT_ROMS_FILE, name))

@@ -245,3 +245,32 @@ def test_vtransform_1_file_without_cs_curves(roms_files, tmp_path):
     bad = copy_nc(src, tmp_path / "vt1_hc.nc", replace={"Vtransform": lambda a: a * 0 + 1})
     with pytest.raises(OceanDataError, match="Vtransform 1 needs hc"):
         RomsData(bad)
+
+
+def test_int16_unpacking_by_hand(roms_files, both):
+    """Independent of netCDF4's auto-decoding: raw int16 * scale_factor + add_offset, _FillValue = land,
+    averaged and rotated by hand, equals the reader's snapshot at interior wet rho points."""
+    import netCDF4
+
+    path = roms_files[1]
+    with netCDF4.Dataset(path) as ds:
+        ds.set_auto_maskandscale(False)
+        out = {}
+        for name in ("u", "v"):
+            var = ds[name]
+            raw = var[1].astype(np.int64)
+            val = raw * float(var.scale_factor) + float(var.add_offset)
+            out[name] = np.where(raw == int(var._FillValue), 0.0, val)
+        ang = ds["angle"][...]
+        mask = ds["mask_rho"][...] > 0
+    ur = 0.5 * (out["u"][:, 1:-1, :-1] + out["u"][:, 1:-1, 1:])
+    vr = 0.5 * (out["v"][:, :-1, 1:-1] + out["v"][:, 1:, 1:-1])
+    a = ang[1:-1, 1:-1]
+    ue, vn, _, _ = both.snapshot(4)  # forcing_2 index 1 = global snapshot 4
+    inner = mask[1:-1, 1:-1]
+    np.testing.assert_allclose(
+        ue[:, 1:-1, 1:-1][:, inner], (ur * np.cos(a) - vr * np.sin(a))[:, inner], atol=1e-12
+    )
+    np.testing.assert_allclose(
+        vn[:, 1:-1, 1:-1][:, inner], (ur * np.sin(a) + vr * np.cos(a))[:, inner], atol=1e-12
+    )

@@ -27,8 +27,11 @@ class AUVPipelineEnv(EnvBase):
     batch_locked = True
 
     def __init__(self, env_cfg, current_cfg, seed: int | None = None, device="cpu"):
-        validate_env_config(env_cfg, current_cfg)
         from auv_torchrl.ocean import make_current_field
+        from auv_torchrl.sim.config import as_env_config
+
+        env_cfg = as_env_config(env_cfg)
+        validate_env_config(env_cfg, current_cfg)
 
         super().__init__(device=device, batch_size=torch.Size([]))
         self.env_cfg = env_cfg

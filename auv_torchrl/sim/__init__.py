@@ -27,8 +27,10 @@ def make_composer_env(env_cfg, field, seed=None):
     """dm_control composer.Environment of a PipelineTask; `seed` seeds its numpy RandomState."""
     from dm_control import composer
 
+    from auv_torchrl.sim.config import as_env_config
     from auv_torchrl.sim.task import PipelineTask
 
+    env_cfg = as_env_config(env_cfg)
     validate_env_config(env_cfg)
     task = PipelineTask(env_cfg, field)
     return composer.Environment(

@@ -81,3 +81,20 @@ class EnvConfig:
     auv: AUVConfig = field(default_factory=AUVConfig)
     thresholds: ThresholdConfig = field(default_factory=ThresholdConfig)
     box_margin: float = 20.0  # the current field's operating box: route extent plus this margin (m)
+
+
+def as_env_config(cfg) -> EnvConfig:
+    """An EnvConfig dataclass from an EnvConfig, a DictConfig or a plain dict (typed and merged on the
+    defaults; plain attributes are fast to read in the simulation's hot loop, DictConfig's are not)."""
+    if isinstance(cfg, EnvConfig):
+        return cfg
+    from omegaconf import OmegaConf
+    from omegaconf.errors import OmegaConfBaseException
+
+    from auv_torchrl.errors import ConfigError
+
+    try:
+        merged = OmegaConf.merge(OmegaConf.structured(EnvConfig), cfg)
+        return OmegaConf.to_object(merged)
+    except OmegaConfBaseException as exc:
+        raise ConfigError(f"invalid env config: {exc}") from None

@@ -11,6 +11,9 @@ WATER_RGB = (0.06, 0.22, 0.26)
 SAND_RGB = (0.42, 0.38, 0.26)
 PIPE_RGB = (0.85, 0.55, 0.12)
 AUV_RGB = (0.9, 0.9, 0.15)
+PATCH_TILE = 4.0  # m: one period of the sand checker texture (2 m squares)
+PATCH_K = 7  # tiles per side of a camera's floor patch (28 m: beyond the fog's reach)
+MAX_PATCHES = 3  # geom groups 3, 4, 5
 
 
 class Seabed(composer.Arena):
@@ -22,6 +25,7 @@ class Seabed(composer.Arena):
         fog_start: float = 3.0,
         fog_end: float = 15.0,
         offscreen: tuple[int, int] = (64, 64),
+        n_patches: int = 0,
         name: str = "seabed",
     ):
         super()._build(name=name)
@@ -78,7 +82,35 @@ class Seabed(composer.Arena):
             material="sand",
             contype=1,
             conaffinity=1,
+            group=2,
         )
+        # The AUV cameras do not see the plane (llvmpipe draws it as a fine grid: ~4 ms a frame) but a patch
+        # of PATCH_K x PATCH_K box tiles each that follows the camera, snapped to the texture period so the
+        # sand stays put in the world (per-vertex fog needs vertices every few metres). Patch i is in geom
+        # group 3 + i and only camera i shows that group.
+        root.asset.add("material", name="sand_tile", texture="sand", texrepeat=(1, 1), reflectance=0.0)
+        self.patches = []
+        half = 0.5 * PATCH_TILE
+        for i in range(n_patches):
+            body = root.worldbody.add("body", name=f"floor_patch{i}", mocap=True, pos=(0, 0, 0))
+            for a in range(PATCH_K):
+                for b in range(PATCH_K):
+                    body.add(
+                        "geom",
+                        type="box",
+                        size=(half, half, 0.01),
+                        pos=(
+                            (a - (PATCH_K - 1) / 2) * PATCH_TILE,
+                            (b - (PATCH_K - 1) / 2) * PATCH_TILE,
+                            -0.01,
+                        ),
+                        material="sand_tile",
+                        contype=0,
+                        conaffinity=0,
+                        group=3 + i,
+                        mass=0,
+                    )
+            self.patches.append(body)
         root.worldbody.add(
             "light",
             name="sun",

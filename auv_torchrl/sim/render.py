@@ -24,7 +24,7 @@ def _scene_flags(scene, fog: bool) -> None:
 class CameraSet:
     """One camera per AUV. `render(physics, out [N, H, W, 3], which [N] bool)` fills the selected rows."""
 
-    def __init__(self, physics, cam_cfg, names, cam_ids, body_ids):
+    def __init__(self, physics, cam_cfg, names, cam_ids, body_ids, patch_ids=(), patch_tile=4.0):
         self.size = int(cam_cfg.size)
         self.backend = cam_cfg.backend
         self.names = list(names)
@@ -43,19 +43,44 @@ class CameraSet:
         else:
             self._cams = None
             self._renderer = mujoco.Renderer(model, self.size, self.size)
-            self._opt = mujoco.MjvOption()
+            self._opts = []
+            for i in range(len(names)):
+                opt = mujoco.MjvOption()
+                opt.geomgroup[:] = (1, 1, 0, 0, 0, 0)
+                if i < len(patch_ids):
+                    opt.geomgroup[3 + i] = 1  # its own floor patch
+                else:
+                    opt.geomgroup[2] = 1  # no patch left for this camera: the plane
+                self._opts.append(opt)
+        self.patch_ids = np.asarray(patch_ids, dtype=np.int64)
+        self.patch_tile = float(patch_tile)
         self._overview = None
 
     def render(self, physics, out: np.ndarray, which: np.ndarray) -> None:
         data = physics.data.ptr
+        if self._cams is None and len(self.patch_ids):
+            self._place_patches(physics)
         for i in np.flatnonzero(which):
             if self._cams is not None:
                 out[i] = self._cams[i].render(data)
             else:
                 r = self._renderer
-                r.update_scene(data, camera=int(self.cam_ids[i]), scene_option=self._opt)
+                r.update_scene(data, camera=int(self.cam_ids[i]), scene_option=self._opts[i])
                 _scene_flags(r.scene, fog=True)
                 r.render(out=out[i])
+
+    def _place_patches(self, physics) -> None:
+        """Centre camera i's floor patch 6 m ahead of it, on the texture's grid, then update kinematics."""
+        model, data = physics.model.ptr, physics.data.ptr
+        k = len(self.patch_ids)
+        cpos = data.cam_xpos[self.cam_ids[:k]]
+        look = -data.cam_xmat[self.cam_ids[:k]].reshape(-1, 3, 3)[:, :2, 2]
+        norm = np.maximum(np.linalg.norm(look, axis=1, keepdims=True), 1e-9)
+        centre = cpos[:, :2] + 6.0 * look / norm
+        pos = np.zeros((k, 3))
+        pos[:, :2] = np.round(centre / self.patch_tile) * self.patch_tile
+        data.mocap_pos[self.patch_ids] = pos
+        mujoco.mj_kinematics(model, data)
 
     def pipe_in_view(self, physics, route, z_axis: float) -> np.ndarray:
         """True where some centreline point (every 1 m, at the pipe's axis height + radius) lies inside the

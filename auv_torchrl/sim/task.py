@@ -17,7 +17,7 @@ from dm_control import composer
 from dm_control.composer.observation import observable
 from dm_env import specs
 
-from auv_torchrl.sim.entities import AUV, Pipeline, Seabed
+from auv_torchrl.sim.entities import AUV, MAX_PATCHES, PATCH_TILE, Pipeline, Seabed
 from auv_torchrl.sim.hydro import Hydrodynamics
 from auv_torchrl.sim.render import CameraSet
 from auv_torchrl.sim.reward import RewardFn
@@ -62,6 +62,7 @@ class PipelineTask(composer.Task):
             fog_start=cfg.camera.fog_start,
             fog_end=cfg.camera.fog_end,
             offscreen=(self.size, self.size),
+            n_patches=min(self.n, MAX_PATCHES) if cfg.camera.backend == "opengl" else 0,
         )
         self.pipeline = Pipeline(n_seg, pcfg.segment_length, pcfg.diameter)
         self._arena.attach(self.pipeline)
@@ -141,7 +142,10 @@ class PipelineTask(composer.Task):
         cam_ids = np.array([physics.model.name2id(name, "camera") for name in self.camera_names])
         if self._cams is not None:
             self._cams.close()
-        self._cams = CameraSet(physics, self.cfg.camera, self.camera_names, cam_ids, body_ids)
+        patch_ids = [physics.bind(b).mocapid for b in self._arena.patches]
+        self._cams = CameraSet(
+            physics, self.cfg.camera, self.camera_names, cam_ids, body_ids, patch_ids, PATCH_TILE
+        )
 
     def initialize_episode(self, physics, random_state):
         self._cache(physics)

@@ -15,6 +15,12 @@ defaults:
 
 seed: 0
 
+# 32x32 cameras for training: 4x fewer pixels per CNN pass than the env default 64 (docs/TRAINING.md);
+# evaluate the policy with the same env.camera.size (policy.pt records it and load_policy checks it)
+env:
+  camera:
+    size: 32
+
 # training-time evaluation: a short held-out round every eval.every_frames (auv-eval runs the full 150)
 eval:
   episodes: 10

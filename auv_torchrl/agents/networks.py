@@ -15,8 +15,8 @@ from torchrl.modules import MLP, ConvNet, MultiAgentConvNet, MultiAgentMLP
 
 N_ACTIONS = 6
 VECTOR_KEYS = ("current", "position", "pose")
-DEFAULT_CNN = (16, 32, 32)
-DEFAULT_MLP = (256, 256)
+DEFAULT_CNN = (8, 16, 32)
+DEFAULT_MLP = (128, 128)
 _KERNELS = (5, 3, 3, 3, 3)
 _STRIDE = 2
 

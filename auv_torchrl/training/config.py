@@ -22,8 +22,8 @@ class AlgoConfig:
 
 @dataclass
 class ModelConfig:
-    cnn_channels: list[int] | None = None  # None: [16, 32, 32] (5x5, 3x3, 3x3, stride 2)
-    mlp_cells: list[int] | None = None  # None: [256, 256]
+    cnn_channels: list[int] | None = None  # None: [8, 16, 32] (5x5, 3x3, 3x3, stride 2)
+    mlp_cells: list[int] | None = None  # None: [128, 128]
     position_scale: float = 0.02  # position metres -> O(1) network inputs
 
 

@@ -2,5 +2,5 @@ defaults:
   - base_buffer
   - _self_
 
-size: 100000
+size: 60000  # the whole default run fits: nothing is overwritten
 compact: true

@@ -2,6 +2,7 @@ defaults:
   - base_collector
   - _self_
 
-total_frames: 100000
+# sized for `make train` on 2 CPU cores in <= 60 min (docs/TRAINING.md has the measurement)
+total_frames: 60000
 frames_per_batch: 200
 num_workers: 2

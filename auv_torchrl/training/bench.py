@@ -1,0 +1,85 @@
+"""Training benchmark sections of auv-bench: SAC update time (stacked vs per-agent loop), collector frames/s
+(1 and 2 workers), replay bytes per transition (compact vs naive). Each comparison is measured side by side."""
+
+from __future__ import annotations
+
+import os
+import time
+
+import torch
+
+from auv_torchrl.agents.sac import LoopSACAgents, NetSpec, SACAgents
+from auv_torchrl.training.replay import CompactReplay, fake_batch, naive_bytes_per_transition
+
+HP = dict(lr=3e-4, gamma=0.98, tau=0.01, alpha_init=0.2, target_entropy=None)
+
+
+def _fake_replay_batch(batch: int, size: int, n_agents: int = 3):
+    td = fake_batch(batch, n_agents=n_agents, size=size, done_at=tuple(range(9, batch, 40)))
+    return td
+
+
+def _time(fn, reps: int) -> float:
+    fn()  # warm-up
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        fn()
+    return (time.perf_counter() - t0) / reps * 1000.0
+
+
+def bench_sac_update(batch: int = 256, sizes=(32, 64), reps: int = 3) -> dict:
+    """ms per SAC update of all 3 agents: one stacked update vs a Python loop of 3 per-agent updates."""
+    out = {"batch": batch, "agents": 3, "torch_threads": torch.get_num_threads()}
+    for size in sizes:
+        spec = NetSpec(image_size=size)
+        td = _fake_replay_batch(batch, size)
+        stacked = SACAgents(spec, **HP)
+        loop = LoopSACAgents(spec, **HP)
+        t_stack = _time(lambda: stacked.update(td), reps)
+        t_loop = _time(lambda: loop.update(td), reps)
+        out[f"{size}x{size}"] = {"stacked_ms": round(t_stack, 1), "loop_ms": round(t_loop, 1),
+                                 "loop_over_stacked": round(t_loop / t_stack, 2)}
+    return out
+
+
+def bench_collector(frames: int = 600, size: int = 32, workers=(1, 2)) -> dict:
+    """Collection frames/s (env steps of all AUVs) with the training actor, 1 worker vs 2 workers."""
+    from auv_torchrl.config import compose
+    from auv_torchrl.training.loop import make_agents, make_collector
+    from omegaconf import OmegaConf
+
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    out = {"camera": size}
+    for w in workers:
+        cfg = compose([f"env.camera.size={size}", f"collector.num_workers={w}", "collector.frames_per_batch=100",
+                       f"collector.total_frames={frames + 200}", "algo.init_random_frames=0"])
+        agents = make_agents(cfg)
+        coll = make_collector(cfg, agents.actor, OmegaConf.to_container(cfg, resolve=True), 0)
+        try:
+            it = iter(coll)
+            next(it)
+            next(it)  # warm-up: workers started, first episodes running
+            t0, n = time.perf_counter(), 0
+            while n < frames:
+                n += next(it).numel()
+            out[f"workers_{w}_frames_per_s"] = round(n / (time.perf_counter() - t0), 1)
+        finally:
+            coll.shutdown()
+    if len(workers) == 2:
+        a, b = (out[f"workers_{w}_frames_per_s"] for w in workers)
+        out["speedup_2_over_1"] = round(b / a, 2)
+    return out
+
+
+def bench_replay_bytes(size: int = 64, frames: int = 400) -> dict:
+    """Bytes per stored transition: compact (each image once) vs naive (obs and next obs images)."""
+    import tempfile
+
+    batch = fake_batch(frames, size=size, done_at=tuple(range(99, frames, 100)))
+    with tempfile.TemporaryDirectory() as d:
+        compact = CompactReplay(4 * frames, 256, f"{d}/c")
+        compact.extend(batch)
+        naive_b = naive_bytes_per_transition(batch)
+        comp_b = compact.bytes_per_transition()
+    return {"camera": size, "naive_bytes": round(naive_b), "compact_bytes": round(comp_b),
+            "compact_over_naive": round(comp_b / naive_b, 3), "episode_len": 100}

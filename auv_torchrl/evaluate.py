@@ -84,9 +84,9 @@ def build_policy(cfg: DictConfig, env, seed: int):
 
 def run(cfg: DictConfig, run_dir: str | None = None) -> dict:
     """Evaluate as configured; returns the eval dict and writes it (eval.output, run_dir/eval.json)."""
+    check_config(cfg)  # before the heavy imports: a bad setting answers in ~1 s
     from auv_torchrl.evaluation import evaluate_policy, format_table, write_gif, write_json
 
-    check_config(cfg)
     seed = int(cfg.seed) + int(cfg.eval.seed_offset)
     env = build_env(cfg)
     try:

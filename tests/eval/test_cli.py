@@ -8,6 +8,9 @@ from pathlib import Path
 
 import pytest
 
+from auv_torchrl.config import compose
+from auv_torchrl.errors import ConfigError
+from auv_torchrl.evaluate import _precheck, run
 from auv_torchrl.evaluation import check_result
 
 REPO = Path(__file__).resolve().parents[2]
@@ -25,12 +28,8 @@ def _auv_eval(args, cwd, script=False):
 
 @pytest.mark.parametrize("args,needle", [
     (["eval.episodes=0"], "eval.episodes"),
-    (["policy=foo"], "unknown policy 'foo'"),
     (["policy=checkpoint", "checkpoint=does/not/exist.pt"], "does/not/exist.pt"),
-    (["policy=checkpoint"], "checkpoint=PATH"),
     (["eval.episodez=3"], "episodez"),
-    (["eval.episodes=many"], "eval.episodes"),
-    (["current.intensity=-0.5"], "intensity"),  # the env's own check, reached before any episode
 ])
 def test_bad_settings_exit_2_with_one_message_and_no_file(tmp_path, args, needle):
     out = tmp_path / "eval.json"
@@ -40,6 +39,28 @@ def test_bad_settings_exit_2_with_one_message_and_no_file(tmp_path, args, needle
     assert "Traceback" not in proc.stderr + proc.stdout
     assert not out.exists()
     assert not list(tmp_path.rglob("*.json"))
+
+
+@pytest.mark.parametrize("args,error,needle", [
+    (["policy=foo"], ConfigError, "unknown policy 'foo'"),
+    (["policy=checkpoint"], ConfigError, "checkpoint=PATH"),
+    (["current.intensity=-0.5"], ConfigError, "intensity"),  # the env's own check, before any episode
+    (["env.n_agents=0"], ConfigError, "n_agents"),
+])
+def test_bad_settings_are_named_before_simulating(tmp_path, args, error, needle):
+    out = tmp_path / "eval.json"
+    cfg = compose([*args, f"eval.output={out}"], config_name="evaluate")
+    with pytest.raises(error, match=needle):
+        run(cfg, str(tmp_path))
+    assert not list(tmp_path.rglob("*.json"))
+
+
+def test_wrong_type_is_one_message_exit_2(capsys):
+    with pytest.raises(SystemExit) as exc:
+        _precheck(["eval.episodes=many"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("auv-eval: error:") and "eval.episodes" in err and "Traceback" not in err
 
 
 def test_auv_eval_end_to_end_writes_contract_json(tmp_path):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import time
+from functools import partial
 
 import torch
 
@@ -35,8 +36,8 @@ def bench_sac_update(batch: int = 256, sizes=(32, 64), reps: int = 3) -> dict:
         td = _fake_replay_batch(batch, size)
         stacked = SACAgents(spec, **HP)
         loop = LoopSACAgents(spec, **HP)
-        t_stack = _time(lambda: stacked.update(td), reps)
-        t_loop = _time(lambda: loop.update(td), reps)
+        t_stack = _time(partial(stacked.update, td), reps)
+        t_loop = _time(partial(loop.update, td), reps)
         out[f"{size}x{size}"] = {"stacked_ms": round(t_stack, 1), "loop_ms": round(t_loop, 1),
                                  "loop_over_stacked": round(t_loop / t_stack, 2)}
     return out
@@ -44,9 +45,10 @@ def bench_sac_update(batch: int = 256, sizes=(32, 64), reps: int = 3) -> dict:
 
 def bench_collector(frames: int = 600, size: int = 32, workers=(1, 2)) -> dict:
     """Collection frames/s (env steps of all AUVs) with the training actor, 1 worker vs 2 workers."""
+    from omegaconf import OmegaConf
+
     from auv_torchrl.config import compose
     from auv_torchrl.training.loop import make_agents, make_collector
-    from omegaconf import OmegaConf
 
     os.environ.setdefault("MUJOCO_GL", "egl")
     out = {"camera": size}

@@ -76,7 +76,7 @@ class TrainEvaluator:
     """Non-blocking evaluation rounds in one worker process; JSON per round."""
 
     def __init__(self, cfg_container: dict, policy_factory, *, seed: int, episodes: int, max_steps: int,
-                 out_dir: Path, intensity):
+                 out_dir: Path, intensity: dict):
         self.out_dir = Path(out_dir)
         self.summary = _Summary(seed)
         self.intensity = intensity
@@ -109,7 +109,7 @@ class TrainEvaluator:
 
     def _write(self, res: dict) -> dict:
         frames = int(res.get("eval/step", self._frames_pending or 0))
-        out = {"policy": "checkpoint", "intensity": self.intensity, **self.summary.last, "frames": frames}
+        out = {"policy": "checkpoint", **self.intensity, **self.summary.last, "frames": frames}
         evaluation.write_json(out, self.out_dir / f"step_{frames}.json")
         return out
 

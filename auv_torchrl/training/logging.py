@@ -47,3 +47,18 @@ def restore_wandb_mode(saved) -> None:
         os.environ.pop("WANDB_MODE", None)
     else:
         os.environ["WANDB_MODE"] = saved
+
+
+def log_eval_table(logger, res: dict) -> None:
+    """wandb only: the per-AUV eval metrics of one round as a table (other backends get the scalars)."""
+    from torchrl.record.loggers.wandb import WandbLogger
+
+    if not isinstance(logger, WandbLogger):
+        return
+    import wandb
+
+    cols = ["auv", "success_rate", "ci95_lo", "ci95_hi", "collisions", "mean_vertical_error",
+            "mean_lateral_error", "pipe_in_view", "mean_steps"]
+    rows = [[i + 1, a["success_rate"], a["ci95"][0], a["ci95"][1], a["collisions"], a["mean_vertical_error"],
+             a["mean_lateral_error"], a["pipe_in_view"], a["mean_steps"]] for i, a in enumerate(res["per_agent"])]
+    logger.experiment.log({"eval/per_auv": wandb.Table(columns=cols, data=rows), "eval/frames": res["frames"]})

@@ -22,7 +22,7 @@ from auv_torchrl.agents.policy_io import save_policy
 from auv_torchrl.agents.sac import NetSpec, SACAgents
 from auv_torchrl.errors import CheckpointError, WorkerError
 from auv_torchrl.training.factories import build_env, env_factory, policy_factory
-from auv_torchrl.training.logging import make_logger, restore_wandb_mode
+from auv_torchrl.training.logging import log_eval_table, make_logger, restore_wandb_mode
 from auv_torchrl.training.replay import CompactReplay
 from auv_torchrl.training.validate import check_config
 
@@ -50,8 +50,10 @@ def make_collector(cfg: DictConfig, actor, cfg_container: dict, frames_done: int
     if int(c.num_workers) == 1:
         coll = Collector(env_factory(cfg_container), actor, **kw)
     else:
+        from torchrl.weight_update import SharedMemWeightSyncScheme
+
         coll = MultiSyncCollector([_EnvFn(cfg_container)] * int(c.num_workers), actor, cat_results="stack",
-                                  **kw)
+                                  weight_sync_schemes={"policy": SharedMemWeightSyncScheme(atomic=True)}, **kw)
     coll.set_seed(int(cfg.seed) + frames_done)
     return coll
 
@@ -139,8 +141,9 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
         runner.rotation.directory = ckpt_dir  # keep saving in this run's checkpoints/
 
     spec = net_spec(cfg)
-    intensity = cfg.current.intensity if cfg.current.get("intensity_range") is None else list(
-        cfg.current.intensity_range)
+    rng = cfg.current.get("intensity_range")
+    intensity = {"intensity": cfg.current.intensity} if rng is None else {
+        "intensity": None, "intensity_range": [float(x) for x in rng]}
     evaluator = None
     if int(cfg.eval.every_frames) > 0:
         from auv_torchrl.training.evaluator import TrainEvaluator
@@ -254,9 +257,7 @@ def _log_eval(logger, res: dict) -> None:
         for k in ("success_rate", "collisions", "mean_vertical_error", "mean_lateral_error", "pipe_in_view",
                   "mean_steps"):
             logger.log_scalar(f"eval/auv{i + 1}/{k}", a[k], step=step)
-    log_table = getattr(logger, "log_eval_table", None)
-    if callable(log_table):
-        log_table(res)
+    log_eval_table(logger, res)
 
 
 def resolve_resume(path: str | Path) -> Path:

@@ -16,7 +16,10 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 
 def bench_env(
-    steps: int = 600, overrides=("current=uniform", "current.intensity=0.5"), rounds: int = 5, seed: int = 0
+    steps: int = 1000,
+    overrides=("current=uniform", "current.intensity=0.5", "env.camera.size=64"),
+    rounds: int = 10,
+    seed: int = 0,
 ) -> dict:
     import numpy as np
     import torch
@@ -33,6 +36,7 @@ def bench_env(
     per = max(steps // rounds, 1)
     t_raw = t_rl = 0.0
     n_raw = n_rl = 0
+    ratios = []
     td = env.reset()
     raw.reset()
     for r in range(rounds):
@@ -42,15 +46,17 @@ def bench_env(
             ts = raw.step(acts[k])
             if ts.last():
                 raw.reset()
-        t_raw += time.perf_counter() - t0
+        dt_raw = time.perf_counter() - t0
+        t_raw += dt_raw
         n_raw += len(block)
-        env.reset() if r == 0 else None
         t0 = time.perf_counter()
         for k in block:
             td.set(("agents", "action"), onehot[k])
             _, td = env.step_and_maybe_reset(td)
-        t_rl += time.perf_counter() - t0
+        dt_rl = time.perf_counter() - t0
+        t_rl += dt_rl
         n_rl += len(block)
+        ratios.append(dt_rl / dt_raw - 1.0)
     # where the time goes: the cameras alone
     task = env.task
     t0 = time.perf_counter()
@@ -69,6 +75,8 @@ def bench_env(
         "raw_composer_steps_per_s": round(raw_sps, 1),
         "torchrl_steps_per_s": round(rl_sps, 1),
         "wrapper_overhead_pct": round(100.0 * (raw_sps / rl_sps - 1.0), 1),
+        "wrapper_overhead_median_block_pct": round(100.0 * float(np.median(ratios)), 1),
+        "load_average_1min": round(os.getloadavg()[0], 2),
         "cameras_ms_per_step": round(render_ms, 2),
         "floor_steps_per_s": 60,
         "meets_floor": bool(rl_sps >= 60 and raw_sps / rl_sps - 1.0 <= 0.15),
@@ -81,7 +89,9 @@ def main(argv=None) -> int:
 
     p = argparse.ArgumentParser(prog="python -m auv_torchrl.envs.bench", description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=600)
-    p.add_argument("overrides", nargs="*", default=["current=uniform", "current.intensity=0.5"])
+    p.add_argument(
+        "overrides", nargs="*", default=["current=uniform", "current.intensity=0.5", "env.camera.size=64"]
+    )
     args = p.parse_args(argv)
     print(json.dumps(bench_env(args.steps, args.overrides), indent=2))
     return 0

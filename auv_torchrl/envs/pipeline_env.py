@@ -89,56 +89,60 @@ class AUVPipelineEnv(EnvBase):
         return self._pack(self._ts, reset=True)
 
     def _step(self, tensordict):
-        act = tensordict.get(("agents", "action"))
-        action = act.argmax(-1).cpu().numpy() if act.shape[-1] == 6 and act.ndim == 2 else act.cpu().numpy()
+        act = tensordict.get(("agents", "action")).detach().cpu().numpy()
+        action = act.argmax(-1) if act.ndim == 2 and act.shape[-1] == 6 else act.reshape(-1)
         self._ts = self._env.step(action)
         return self._pack(self._ts, reset=False)
 
     def _pack(self, ts, reset: bool) -> TensorDict:
+        """One numpy block per dtype, then zero-copy tensor views (fewer conversions: the wrapper's cost)."""
         n = self.n_agents
-        st = self.task.status()
+        st = self.task._status
         o = ts.observation
-        pix = torch.from_numpy(np.ascontiguousarray(o["pixels"].transpose(0, 3, 1, 2)))
-        observation = TensorDict(
-            {
-                "pixels": pix,
-                "current": torch.from_numpy(o["current"].astype(np.float32)),
-                "position": torch.from_numpy(o["position"].astype(np.float32)),
-                "pose": torch.from_numpy(o["pose"].astype(np.float32)),
-            },
-            batch_size=(n,),
-        )
-        info = TensorDict(
-            {k: torch.from_numpy(np.asarray(st[k]).reshape(n, 1)) for k in INFO_BOOL}
-            | {k: torch.from_numpy(st[k].astype(np.float32).reshape(n, 1)) for k in INFO_FLOAT},
-            batch_size=(n,),
-        )
-        term = st["terminated"].reshape(n, 1)
-        trunc = st["truncated"].reshape(n, 1)
+        term, trunc = st["terminated"], st["truncated"]
         done = term | trunc
-        if reset:
-            alive = np.ones((n, 1), bool)
-        else:
-            alive = ~done
-        agents = TensorDict(
-            {
-                "observation": observation,
-                "info": info,
-                "alive": torch.from_numpy(alive),
-                "done": torch.from_numpy(done),
-                "terminated": torch.from_numpy(term.copy()),
-                "truncated": torch.from_numpy(trunc.copy()),
-            },
-            batch_size=(n,),
+        alive = np.ones(n, bool) if reset else ~done
+        flags = torch.from_numpy(
+            np.stack([alive, done, term, trunc, *(st[k] for k in INFO_BOOL)]).reshape(-1, n, 1)
         )
-        out = TensorDict({"agents": agents}, batch_size=())
+        floats = torch.from_numpy(np.stack([st[k] for k in INFO_FLOAT]).astype(np.float32).reshape(-1, n, 1))
+        vec = torch.from_numpy(np.stack([o["current"], o["position"], o["pose"]]).astype(np.float32))
+        agents = {
+            "observation": TensorDict(
+                {
+                    "pixels": torch.from_numpy(np.ascontiguousarray(o["pixels"].transpose(0, 3, 1, 2))),
+                    "current": vec[0],
+                    "position": vec[1],
+                    "pose": vec[2],
+                },
+                batch_size=(n,),
+            ),
+            "info": TensorDict(
+                {k: flags[4 + i] for i, k in enumerate(INFO_BOOL)}
+                | {k: floats[i] for i, k in enumerate(INFO_FLOAT)},
+                batch_size=(n,),
+            ),
+            "alive": flags[0],
+            "done": flags[1],
+            "terminated": flags[2],
+            "truncated": flags[3],
+        }
         if not reset:
-            agents.set("reward", torch.from_numpy(np.asarray(ts.reward, dtype=np.float32).reshape(n, 1)))
+            agents["reward"] = torch.from_numpy(np.asarray(ts.reward, dtype=np.float32).reshape(n, 1))
         all_done = bool(done.all())
-        out.set("done", torch.tensor([all_done]))
-        out.set("terminated", torch.tensor([all_done and not bool(trunc.any())]))
-        out.set("truncated", torch.tensor([all_done and bool(trunc.any())]))
-        return out
+        any_trunc = bool(trunc.any())
+        root = torch.from_numpy(
+            np.array([[all_done], [all_done and not any_trunc], [all_done and any_trunc]])
+        )
+        return TensorDict(
+            {
+                "agents": TensorDict(agents, batch_size=(n,)),
+                "done": root[0],
+                "terminated": root[1],
+                "truncated": root[2],
+            },
+            batch_size=(),
+        )
 
     # ---- extras ----------------------------------------------------------------------------------
     def status(self) -> dict[str, np.ndarray]:

@@ -2,7 +2,9 @@
 
 `python -m auv_torchrl.envs.bench [--steps N] [override ...]` or `auv-bench --only env`.
 Both loops run the same action sequence (mostly "front", some random moves), reset when the episode ends,
-on one thread, in alternating blocks so that machine load hits both alike.
+on one thread, in alternating blocks so that machine load hits both alike. The wrapper's overhead is given
+three ways: from the two rates, as the median over blocks, and in-loop (TorchRL loop time outside the
+composer env's step/reset over the time inside it; the least sensitive to other load on the machine).
 """
 
 from __future__ import annotations
@@ -37,6 +39,19 @@ def bench_env(
     t_raw = t_rl = 0.0
     n_raw = n_rl = 0
     ratios = []
+    # time spent inside the composer env during the TorchRL loop: the wrapper's share, measured in-loop
+    inner = [0.0]
+    raw_step, raw_reset = raw.step, raw.reset
+
+    def timed(fn):
+        def call(*a):
+            t = time.perf_counter()
+            out = fn(*a)
+            inner[0] += time.perf_counter() - t
+            return out
+
+        return call
+
     td = env.reset()
     raw.reset()
     for r in range(rounds):
@@ -49,11 +64,13 @@ def bench_env(
         dt_raw = time.perf_counter() - t0
         t_raw += dt_raw
         n_raw += len(block)
+        raw.step, raw.reset = timed(raw_step), timed(raw_reset)
         t0 = time.perf_counter()
         for k in block:
             td.set(("agents", "action"), onehot[k])
             _, td = env.step_and_maybe_reset(td)
         dt_rl = time.perf_counter() - t0
+        raw.step, raw.reset = raw_step, raw_reset
         t_rl += dt_rl
         n_rl += len(block)
         ratios.append(dt_rl / dt_raw - 1.0)
@@ -76,10 +93,11 @@ def bench_env(
         "torchrl_steps_per_s": round(rl_sps, 1),
         "wrapper_overhead_pct": round(100.0 * (raw_sps / rl_sps - 1.0), 1),
         "wrapper_overhead_median_block_pct": round(100.0 * float(np.median(ratios)), 1),
+        "wrapper_overhead_in_loop_pct": round(100.0 * (t_rl - inner[0]) / inner[0], 1),
         "load_average_1min": round(os.getloadavg()[0], 2),
         "cameras_ms_per_step": round(render_ms, 2),
         "floor_steps_per_s": 60,
-        "meets_floor": bool(rl_sps >= 60 and raw_sps / rl_sps - 1.0 <= 0.15),
+        "meets_floor": bool(rl_sps >= 60 and (t_rl - inner[0]) / inner[0] <= 0.15),
     }
 
 

@@ -118,3 +118,14 @@ def test_raycast_backend_gives_the_same_keys():
     pix = td["next", "agents", "observation", "pixels"]
     assert pix.shape == (3, 3, 8, 8) and pix.dtype == torch.uint8 and pix.float().std() > 0
     e.close()
+
+
+@pytest.mark.parametrize("n,offsets", [(1, "[0.0]"), (4, "[-6.0,-2.0,2.0,6.0]")])
+def test_other_formation_sizes(n, offsets):
+    e = make_env(["env.camera.size=8", "current=none", f"env.n_agents={n}", f"env.offsets={offsets}"], seed=0)
+    check_env_specs(e, seed=0)
+    r = e.rollout(3)
+    pix = r["next", "agents", "observation", "pixels"]
+    assert pix.shape == (3, n, 3, 8, 8)
+    assert (pix.float().std(dim=(0, 2, 3, 4)) > 0).all()  # every camera sees something (4th: no floor patch)
+    e.close()

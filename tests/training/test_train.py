@@ -90,6 +90,7 @@ def test_incompatible_settings_fail_before_any_worker(override, message, tmp_pat
     assert not (tmp_path / "run").exists()
 
 
+@pytest.mark.slow
 def test_cli_bad_input_exit_2_one_line(tmp_path):
     proc = run_train([*TINY, "algo.batch_size=2000"], tmp_path / "a", timeout=120)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
@@ -113,6 +114,7 @@ def test_corrupt_checkpoint_is_named(tiny_run, tmp_path):
         resolve_resume(copy)
 
 
+@pytest.mark.slow
 def test_dead_collector_worker_stops_training_with_named_error(tmp_path):
     run_dir = tmp_path / "run"
     args = [*TINY, "collector.total_frames=100000", "eval.every_frames=0", "checkpoint.every_frames=100000"]

@@ -177,17 +177,14 @@ class PipelineTask(composer.Task):
         self.step_count = 0
         self.action = np.full(self.n, -1, dtype=np.int64)
         self._obs = {}
-        self._obs_time = None
         self._pixels = np.zeros((self.n, self.size, self.size, 3), dtype=np.uint8)
         self._status = {}
-        self._init_status = True
 
     def before_step(self, physics, action, random_state):
         act = np.asarray(action, dtype=np.int64).reshape(self.n)
         if np.any((act < -1) | (act > 5)):
             raise ValueError(f"actions must be integers in 0..5 (see auv_torchrl.sim.ACTIONS), got {act}")
         self.action = act
-        self.alive_before = ~self.done
 
     def before_substep(self, physics, action, random_state):
         _, body_ids, qidx, vidx, _ = self._bound

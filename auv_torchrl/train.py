@@ -1,8 +1,8 @@
 """auv-train: three AUVs, one discrete-SAC agent each, assembled by Hydra over conf/ (see docs/TRAINING.md).
 
-    auv-train                                  # defaults (make train)
-    auv-train algo=vhm_sac_paper logger=wandb  # the letter's literal values, wandb offline
-    auv-train resume=RUN_DIR                   # continue a run from its last checkpoint
+auv-train                                  # defaults (make train)
+auv-train algo=vhm_sac_paper logger=wandb  # the letter's literal values, wandb offline
+auv-train resume=RUN_DIR                   # continue a run from its last checkpoint
 """
 
 from __future__ import annotations
@@ -60,8 +60,11 @@ def _app(cfg: DictConfig) -> None:
     final = summary.get("final_eval")
     if final is not None:
         rates = ", ".join(f"AUV{i + 1} {a['success_rate']:.2f}" for i, a in enumerate(final["per_agent"]))
-        print(f"auv-train: {summary['frames']} frames; final success {final['mean_success_rate']:.2f} ({rates})"
-              f" over {final['episodes']} held-out episodes; run dir {summary['run_dir']}", flush=True)
+        print(
+            f"auv-train: {summary['frames']} frames; final success {final['mean_success_rate']:.2f} ({rates})"
+            f" over {final['episodes']} held-out episodes; run dir {summary['run_dir']}",
+            flush=True,
+        )
     else:
         print(f"auv-train: {summary['frames']} frames; run dir {summary['run_dir']}", flush=True)
 

@@ -23,8 +23,13 @@ _STRIDE = 2
 
 def _cnn_kwargs(channels) -> dict:
     k = [_KERNELS[min(i, len(_KERNELS) - 1)] for i in range(len(channels))]
-    return dict(num_cells=list(channels), kernel_sizes=k, strides=[_STRIDE] * len(channels),
-                paddings=[kk // 2 for kk in k], activation_class=nn.ELU)
+    return dict(
+        num_cells=list(channels),
+        kernel_sizes=k,
+        strides=[_STRIDE] * len(channels),
+        paddings=[kk // 2 for kk in k],
+        activation_class=nn.ELU,
+    )
 
 
 def cnn_out_features(image_size: int, channels) -> int:
@@ -52,18 +57,32 @@ class _Inputs(nn.Module):
 class StackedAgentNet(nn.Module):
     """[*, N, 3, H, W] uint8 + three [*, N, 3] vectors -> [*, N, out]; one parameter set per agent."""
 
-    def __init__(self, n_agents: int, image_size: int, out_features: int = N_ACTIONS, cnn_channels=None,
-                 mlp_cells=None, position_scale: float = 0.02):
+    def __init__(
+        self,
+        n_agents: int,
+        image_size: int,
+        out_features: int = N_ACTIONS,
+        cnn_channels=None,
+        mlp_cells=None,
+        position_scale: float = 0.02,
+    ):
         super().__init__()
         cnn_channels = tuple(cnn_channels or DEFAULT_CNN)
         mlp_cells = tuple(mlp_cells or DEFAULT_MLP)
         self.inputs = _Inputs(position_scale)
-        self.cnn = MultiAgentConvNet(n_agents, centralized=False, share_params=False, in_features=3,
-                                     **_cnn_kwargs(cnn_channels))
+        self.cnn = MultiAgentConvNet(
+            n_agents, centralized=False, share_params=False, in_features=3, **_cnn_kwargs(cnn_channels)
+        )
         feat = cnn_out_features(image_size, cnn_channels)
-        self.mlp = MultiAgentMLP(n_agent_inputs=feat + 9, n_agent_outputs=out_features, n_agents=n_agents,
-                                 centralized=False, share_params=False, num_cells=list(mlp_cells),
-                                 activation_class=nn.ELU)
+        self.mlp = MultiAgentMLP(
+            n_agent_inputs=feat + 9,
+            n_agent_outputs=out_features,
+            n_agents=n_agents,
+            centralized=False,
+            share_params=False,
+            num_cells=list(mlp_cells),
+            activation_class=nn.ELU,
+        )
 
     def forward(self, pixels, current, position, pose):
         x, v = self.inputs(pixels, current, position, pose)
@@ -73,22 +92,39 @@ class StackedAgentNet(nn.Module):
 class LoopAgentNet(nn.Module):
     """The same function as `StackedAgentNet`, computed agent by agent in a Python loop."""
 
-    def __init__(self, n_agents: int, image_size: int, out_features: int = N_ACTIONS, cnn_channels=None,
-                 mlp_cells=None, position_scale: float = 0.02):
+    def __init__(
+        self,
+        n_agents: int,
+        image_size: int,
+        out_features: int = N_ACTIONS,
+        cnn_channels=None,
+        mlp_cells=None,
+        position_scale: float = 0.02,
+    ):
         super().__init__()
         cnn_channels = tuple(cnn_channels or DEFAULT_CNN)
         mlp_cells = tuple(mlp_cells or DEFAULT_MLP)
         self.inputs = _Inputs(position_scale)
         feat = cnn_out_features(image_size, cnn_channels)
-        self.cnns = nn.ModuleList(ConvNet(in_features=3, **_cnn_kwargs(cnn_channels)) for _ in range(n_agents))
+        self.cnns = nn.ModuleList(
+            ConvNet(in_features=3, **_cnn_kwargs(cnn_channels)) for _ in range(n_agents)
+        )
         self.mlps = nn.ModuleList(
-            MLP(in_features=feat + 9, out_features=out_features, num_cells=list(mlp_cells),
-                activation_class=nn.ELU) for _ in range(n_agents))
+            MLP(
+                in_features=feat + 9,
+                out_features=out_features,
+                num_cells=list(mlp_cells),
+                activation_class=nn.ELU,
+            )
+            for _ in range(n_agents)
+        )
 
     def forward(self, pixels, current, position, pose):
         x, v = self.inputs(pixels, current, position, pose)
-        outs = [mlp(torch.cat([cnn(x[..., i, :, :, :]), v[..., i, :]], -1))
-                for i, (cnn, mlp) in enumerate(zip(self.cnns, self.mlps, strict=True))]
+        outs = [
+            mlp(torch.cat([cnn(x[..., i, :, :, :]), v[..., i, :]], -1))
+            for i, (cnn, mlp) in enumerate(zip(self.cnns, self.mlps, strict=True))
+        ]
         return torch.stack(outs, -2)
 
     @torch.no_grad()

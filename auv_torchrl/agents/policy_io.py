@@ -90,4 +90,5 @@ def check_env_matches(spec: NetSpec, env, path) -> None:
     if shape[-4:] != want:
         raise CheckpointError(
             f"policy checkpoint {path} was trained on pixels {want} (AUVs, C, H, W) but the env gives {shape}; "
-            f"set env.n_agents={spec.n_agents} env.camera.size={spec.image_size}")
+            f"set env.n_agents={spec.n_agents} env.camera.size={spec.image_size}"
+        )

@@ -27,8 +27,14 @@ from auv_torchrl.agents.networks import N_ACTIONS, VECTOR_KEYS, LoopAgentNet, St
 OBS_KEYS = [("agents", "observation", k) for k in ("pixels", *VECTOR_KEYS)]
 ACTION_KEY = ("agents", "action")
 ALIVE_KEY = ("agents", "alive")
-LOSS_KEYS = dict(action=ACTION_KEY, action_value=("agents", "action_value"), reward=("agents", "reward"),
-                 done=("agents", "done"), terminated=("agents", "terminated"), value=("agents", "state_value"))
+LOSS_KEYS = dict(
+    action=ACTION_KEY,
+    action_value=("agents", "action_value"),
+    reward=("agents", "reward"),
+    done=("agents", "done"),
+    terminated=("agents", "terminated"),
+    value=("agents", "state_value"),
+)
 
 
 def default_target_entropy() -> float:
@@ -46,15 +52,26 @@ class NetSpec:
 
     def make(self, stacked: bool = True, n_agents: int | None = None) -> nn.Module:
         cls = StackedAgentNet if stacked else LoopAgentNet
-        return cls(n_agents or self.n_agents, self.image_size, N_ACTIONS, self.cnn_channels, self.mlp_cells,
-                    self.position_scale)
+        return cls(
+            n_agents or self.n_agents,
+            self.image_size,
+            N_ACTIONS,
+            self.cnn_channels,
+            self.mlp_cells,
+            self.position_scale,
+        )
 
 
 def make_actor(net: nn.Module) -> ProbabilisticActor:
     """Writes ("agents", "action") one-hot [*, N, 6]; mode = argmax under DETERMINISTIC exploration."""
     module = TensorDictModule(net, in_keys=OBS_KEYS, out_keys=[("agents", "logits")])
-    return ProbabilisticActor(module, in_keys={"logits": ("agents", "logits")}, out_keys=[ACTION_KEY],
-                              distribution_class=OneHotCategorical, return_log_prob=False)
+    return ProbabilisticActor(
+        module,
+        in_keys={"logits": ("agents", "logits")},
+        out_keys=[ACTION_KEY],
+        distribution_class=OneHotCategorical,
+        return_log_prob=False,
+    )
 
 
 def make_qvalue(net: nn.Module) -> TensorDictModule:
@@ -74,13 +91,35 @@ class PerAgentDiscreteSACLoss(DiscreteSACLoss):
         return -self.log_alpha.squeeze(-1) * (log_prob + self.target_entropy)
 
 
-def make_loss(actor, qvalue, *, n_agents: int, per_agent_alpha: bool, gamma: float, alpha_init: float,
-              target_entropy: float, min_alpha: float | None, max_alpha: float | None):
-    kw = dict(action_space="one-hot", num_actions=N_ACTIONS, num_qvalue_nets=2, loss_function="smooth_l1",
-              alpha_init=alpha_init, min_alpha=min_alpha, max_alpha=max_alpha, target_entropy=target_entropy,
-              reduction="none", scalar_output_mode="exclude")
-    loss = (PerAgentDiscreteSACLoss(actor, qvalue, n_agents=n_agents, **kw) if per_agent_alpha
-            else DiscreteSACLoss(actor, qvalue, **kw))
+def make_loss(
+    actor,
+    qvalue,
+    *,
+    n_agents: int,
+    per_agent_alpha: bool,
+    gamma: float,
+    alpha_init: float,
+    target_entropy: float,
+    min_alpha: float | None,
+    max_alpha: float | None,
+):
+    kw = dict(
+        action_space="one-hot",
+        num_actions=N_ACTIONS,
+        num_qvalue_nets=2,
+        loss_function="smooth_l1",
+        alpha_init=alpha_init,
+        min_alpha=min_alpha,
+        max_alpha=max_alpha,
+        target_entropy=target_entropy,
+        reduction="none",
+        scalar_output_mode="exclude",
+    )
+    loss = (
+        PerAgentDiscreteSACLoss(actor, qvalue, n_agents=n_agents, **kw)
+        if per_agent_alpha
+        else DiscreteSACLoss(actor, qvalue, **kw)
+    )
     loss.set_keys(**LOSS_KEYS)
     loss.make_value_estimator(ValueEstimators.TD0, gamma=gamma)
     return loss
@@ -95,15 +134,33 @@ def masked_agent_mean(x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
 class SACAgents(nn.Module):
     """Three AUV agents (actors, twin critics, targets, temperatures) and their optimizers."""
 
-    def __init__(self, spec: NetSpec, *, lr: float, gamma: float, tau: float, alpha_init: float,
-                 target_entropy: float | None, min_alpha: float | None = 1e-4, max_alpha: float | None = None):
+    def __init__(
+        self,
+        spec: NetSpec,
+        *,
+        lr: float,
+        gamma: float,
+        tau: float,
+        alpha_init: float,
+        target_entropy: float | None,
+        min_alpha: float | None = 1e-4,
+        max_alpha: float | None = None,
+    ):
         super().__init__()
         self.spec = spec
         target_entropy = default_target_entropy() if target_entropy is None else float(target_entropy)
         self.actor = make_actor(spec.make())
-        self.loss = make_loss(self.actor, make_qvalue(spec.make()), n_agents=spec.n_agents,
-                              per_agent_alpha=True, gamma=gamma, alpha_init=alpha_init,
-                              target_entropy=target_entropy, min_alpha=min_alpha, max_alpha=max_alpha)
+        self.loss = make_loss(
+            self.actor,
+            make_qvalue(spec.make()),
+            n_agents=spec.n_agents,
+            per_agent_alpha=True,
+            gamma=gamma,
+            alpha_init=alpha_init,
+            target_entropy=target_entropy,
+            min_alpha=min_alpha,
+            max_alpha=max_alpha,
+        )
         self.target_updater = SoftUpdate(self.loss, tau=tau)
         self.optim_actor = torch.optim.Adam(self.loss.actor_network_params.parameters(), lr=lr)
         self.optim_critic = torch.optim.Adam(self.loss.qvalue_network_params.parameters(), lr=lr)
@@ -111,8 +168,11 @@ class SACAgents(nn.Module):
 
     @property
     def optimizers(self):
-        return {"optim_actor": self.optim_actor, "optim_critic": self.optim_critic,
-                "optim_alpha": self.optim_alpha}
+        return {
+            "optim_actor": self.optim_actor,
+            "optim_critic": self.optim_critic,
+            "optim_alpha": self.optim_alpha,
+        }
 
     def losses(self, batch: TensorDictBase) -> dict[str, torch.Tensor]:
         """Per-agent losses [N] on a sampled batch (dead rows masked out)."""
@@ -137,29 +197,53 @@ class SACAgents(nn.Module):
 class LoopSACAgents:
     """Reference: one stock `DiscreteSACLoss` per agent over its own single-agent networks, in a loop."""
 
-    def __init__(self, spec: NetSpec, *, lr: float, gamma: float, tau: float, alpha_init: float,
-                 target_entropy: float | None, min_alpha: float | None = 1e-4, max_alpha: float | None = None):
+    def __init__(
+        self,
+        spec: NetSpec,
+        *,
+        lr: float,
+        gamma: float,
+        tau: float,
+        alpha_init: float,
+        target_entropy: float | None,
+        min_alpha: float | None = 1e-4,
+        max_alpha: float | None = None,
+    ):
         target_entropy = default_target_entropy() if target_entropy is None else float(target_entropy)
         self.spec = spec
         self.losses_, self.updaters, self.opts = [], [], []
         for _ in range(spec.n_agents):
-            loss = make_loss(make_actor(spec.make(stacked=False, n_agents=1)),
-                             make_qvalue(spec.make(stacked=False, n_agents=1)), n_agents=1,
-                             per_agent_alpha=False, gamma=gamma, alpha_init=alpha_init,
-                             target_entropy=target_entropy, min_alpha=min_alpha, max_alpha=max_alpha)
+            loss = make_loss(
+                make_actor(spec.make(stacked=False, n_agents=1)),
+                make_qvalue(spec.make(stacked=False, n_agents=1)),
+                n_agents=1,
+                per_agent_alpha=False,
+                gamma=gamma,
+                alpha_init=alpha_init,
+                target_entropy=target_entropy,
+                min_alpha=min_alpha,
+                max_alpha=max_alpha,
+            )
             self.losses_.append(loss)
             self.updaters.append(SoftUpdate(loss, tau=tau))
-            self.opts.append([torch.optim.Adam(loss.actor_network_params.parameters(), lr=lr),
-                              torch.optim.Adam(loss.qvalue_network_params.parameters(), lr=lr),
-                              torch.optim.Adam([loss.log_alpha], lr=lr)])
+            self.opts.append(
+                [
+                    torch.optim.Adam(loss.actor_network_params.parameters(), lr=lr),
+                    torch.optim.Adam(loss.qvalue_network_params.parameters(), lr=lr),
+                    torch.optim.Adam([loss.log_alpha], lr=lr),
+                ]
+            )
 
     @torch.no_grad()
     def copy_from(self, agents: SACAgents) -> LoopSACAgents:
         """Agent i of the loop gets agent i's actor, critics, targets and temperature from `agents`."""
         src = agents.loss
         for i, loss in enumerate(self.losses_):
-            for name, agent_dim in (("actor_network_params", 0), ("qvalue_network_params", 1),
-                                    ("target_qvalue_network_params", 1)):
+            for name, agent_dim in (
+                ("actor_network_params", 0),
+                ("qvalue_network_params", 1),
+                ("target_qvalue_network_params", 1),
+            ):
                 theirs = getattr(src, name).flatten_keys()
                 for key, val in getattr(loss, name).flatten_keys().items():
                     if "vec_scale" in key:
@@ -198,5 +282,5 @@ def agent_slice(batch: TensorDictBase, i: int) -> TensorDictBase:
         key = (*prefix, "agents")
         if key in batch.keys(True):
             agents = batch.get(key)
-            out.set(key, agents[..., i:i + 1])
+            out.set(key, agents[..., i : i + 1])
     return out

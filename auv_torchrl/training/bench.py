@@ -38,8 +38,11 @@ def bench_sac_update(batch: int = 256, sizes=(32, 64), reps: int = 3) -> dict:
         loop = LoopSACAgents(spec, **HP)
         t_stack = _time(partial(stacked.update, td), reps)
         t_loop = _time(partial(loop.update, td), reps)
-        out[f"{size}x{size}"] = {"stacked_ms": round(t_stack, 1), "loop_ms": round(t_loop, 1),
-                                 "loop_over_stacked": round(t_loop / t_stack, 2)}
+        out[f"{size}x{size}"] = {
+            "stacked_ms": round(t_stack, 1),
+            "loop_ms": round(t_loop, 1),
+            "loop_over_stacked": round(t_loop / t_stack, 2),
+        }
     return out
 
 
@@ -53,8 +56,15 @@ def bench_collector(frames: int = 600, size: int = 32, workers=(1, 2)) -> dict:
     os.environ.setdefault("MUJOCO_GL", "egl")
     out = {"camera": size}
     for w in workers:
-        cfg = compose([f"env.camera.size={size}", f"collector.num_workers={w}", "collector.frames_per_batch=100",
-                       f"collector.total_frames={frames + 200}", "algo.init_random_frames=0"])
+        cfg = compose(
+            [
+                f"env.camera.size={size}",
+                f"collector.num_workers={w}",
+                "collector.frames_per_batch=100",
+                f"collector.total_frames={frames + 200}",
+                "algo.init_random_frames=0",
+            ]
+        )
         agents = make_agents(cfg)
         coll = make_collector(cfg, agents.actor, OmegaConf.to_container(cfg, resolve=True), 0)
         try:
@@ -83,5 +93,10 @@ def bench_replay_bytes(size: int = 64, frames: int = 400) -> dict:
         compact.extend(batch)
         naive_b = naive_bytes_per_transition(batch)
         comp_b = compact.bytes_per_transition()
-    return {"camera": size, "naive_bytes": round(naive_b), "compact_bytes": round(comp_b),
-            "compact_over_naive": round(comp_b / naive_b, 3), "episode_len": 100}
+    return {
+        "camera": size,
+        "naive_bytes": round(naive_b),
+        "compact_bytes": round(comp_b),
+        "compact_over_naive": round(comp_b / naive_b, 3),
+        "episode_len": 100,
+    }

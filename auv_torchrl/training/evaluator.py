@@ -50,8 +50,13 @@ def split_episodes(batch: TensorDictBase) -> list[TensorDictBase]:
 def summarize_batch(batch: TensorDictBase, seed: int) -> dict:
     eps = [episode_stats(t) for t in split_episodes(batch)]
     per_agent = evaluation.summarize(eps)
-    return {"episodes": len(eps), "seed": int(seed), "route_seeds": "held-out", "per_agent": per_agent,
-            "mean_success_rate": round(float(np.mean([a["success_rate"] for a in per_agent])), 4)}
+    return {
+        "episodes": len(eps),
+        "seed": int(seed),
+        "route_seeds": "held-out",
+        "per_agent": per_agent,
+        "mean_success_rate": round(float(np.mean([a["success_rate"] for a in per_agent])), 4),
+    }
 
 
 class _Summary:
@@ -75,16 +80,33 @@ class _Summary:
 class TrainEvaluator:
     """Non-blocking evaluation rounds in one worker process; JSON per round."""
 
-    def __init__(self, cfg_container: dict, policy_factory, *, seed: int, episodes: int, max_steps: int,
-                 out_dir: Path, intensity: dict):
+    def __init__(
+        self,
+        cfg_container: dict,
+        policy_factory,
+        *,
+        seed: int,
+        episodes: int,
+        max_steps: int,
+        out_dir: Path,
+        intensity: dict,
+    ):
         self.out_dir = Path(out_dir)
         self.summary = _Summary(seed)
         self.intensity = intensity
         self.evaluator = Evaluator(
-            partial(eval_env_factory, cfg_container, seed, episodes), policy_factory=policy_factory,
-            num_trajectories=episodes, max_steps=max_steps, frames_per_batch=1, backend="process",
-            exploration_type=ExplorationType.DETERMINISTIC, metrics_fn=self.summary, dump_video=False,
-            busy_policy="skip", collector_kwargs={"traj_format": "padded"})
+            partial(eval_env_factory, cfg_container, seed, episodes),
+            policy_factory=policy_factory,
+            num_trajectories=episodes,
+            max_steps=max_steps,
+            frames_per_batch=1,
+            backend="process",
+            exploration_type=ExplorationType.DETERMINISTIC,
+            metrics_fn=self.summary,
+            dump_video=False,
+            busy_policy="skip",
+            collector_kwargs={"traj_format": "padded"},
+        )
         self._frames_pending: int | None = None
 
     def trigger(self, actor, frames: int) -> bool:

@@ -32,11 +32,16 @@ def make_logger(cfg: DictConfig, run_dir: Path, cfg_container: dict, state: dict
     kwargs = {}
     if lc.backend == "wandb":
         os.environ["WANDB_MODE"] = lc.mode
-        kwargs["wandb_kwargs"] = dict(project=lc.project, group=lc.group or _sweep_group(), config=cfg_container,
-                                      offline=lc.mode == "offline")
+        kwargs["wandb_kwargs"] = dict(
+            project=lc.project,
+            group=lc.group or _sweep_group(),
+            config=cfg_container,
+            offline=lc.mode == "offline",
+        )
     name = f"{cfg.algo.name}_seed{cfg.seed}"
-    logger = get_logger(lc.backend, logger_name=str(run_dir / "logs"), experiment_name=name,
-                        state_dict=state, **kwargs)
+    logger = get_logger(
+        lc.backend, logger_name=str(run_dir / "logs"), experiment_name=name, state_dict=state, **kwargs
+    )
     if lc.backend != "wandb":
         logger.log_hparams(cfg_container) if lc.backend == "csv" else None
     return logger, saved
@@ -57,8 +62,31 @@ def log_eval_table(logger, res: dict) -> None:
         return
     import wandb
 
-    cols = ["auv", "success_rate", "ci95_lo", "ci95_hi", "collisions", "mean_vertical_error",
-            "mean_lateral_error", "pipe_in_view", "mean_steps"]
-    rows = [[i + 1, a["success_rate"], a["ci95"][0], a["ci95"][1], a["collisions"], a["mean_vertical_error"],
-             a["mean_lateral_error"], a["pipe_in_view"], a["mean_steps"]] for i, a in enumerate(res["per_agent"])]
-    logger.experiment.log({"eval/per_auv": wandb.Table(columns=cols, data=rows), "eval/frames": res["frames"]})
+    cols = [
+        "auv",
+        "success_rate",
+        "ci95_lo",
+        "ci95_hi",
+        "collisions",
+        "mean_vertical_error",
+        "mean_lateral_error",
+        "pipe_in_view",
+        "mean_steps",
+    ]
+    rows = [
+        [
+            i + 1,
+            a["success_rate"],
+            a["ci95"][0],
+            a["ci95"][1],
+            a["collisions"],
+            a["mean_vertical_error"],
+            a["mean_lateral_error"],
+            a["pipe_in_view"],
+            a["mean_steps"],
+        ]
+        for i, a in enumerate(res["per_agent"])
+    ]
+    logger.experiment.log(
+        {"eval/per_auv": wandb.Table(columns=cols, data=rows), "eval/frames": res["frames"]}
+    )

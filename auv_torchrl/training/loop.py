@@ -29,31 +29,50 @@ from auv_torchrl.training.validate import check_config
 
 def net_spec(cfg: DictConfig) -> NetSpec:
     m = cfg.model
-    return NetSpec(n_agents=int(cfg.env.n_agents), image_size=int(cfg.env.camera.size),
-                   cnn_channels=None if m.cnn_channels is None else tuple(m.cnn_channels),
-                   mlp_cells=None if m.mlp_cells is None else tuple(m.mlp_cells),
-                   position_scale=float(m.position_scale))
+    return NetSpec(
+        n_agents=int(cfg.env.n_agents),
+        image_size=int(cfg.env.camera.size),
+        cnn_channels=None if m.cnn_channels is None else tuple(m.cnn_channels),
+        mlp_cells=None if m.mlp_cells is None else tuple(m.mlp_cells),
+        position_scale=float(m.position_scale),
+    )
 
 
 def make_agents(cfg: DictConfig) -> SACAgents:
     a = cfg.algo
-    return SACAgents(net_spec(cfg), lr=a.lr, gamma=a.gamma, tau=a.tau, alpha_init=a.alpha_init,
-                     target_entropy=a.target_entropy, min_alpha=a.min_alpha, max_alpha=a.max_alpha)
+    return SACAgents(
+        net_spec(cfg),
+        lr=a.lr,
+        gamma=a.gamma,
+        tau=a.tau,
+        alpha_init=a.alpha_init,
+        target_entropy=a.target_entropy,
+        min_alpha=a.min_alpha,
+        max_alpha=a.max_alpha,
+    )
 
 
 def make_collector(cfg: DictConfig, actor, cfg_container: dict, frames_done: int):
     c = cfg.collector
     remaining = max(int(c.total_frames) - frames_done, int(c.frames_per_batch))
     random_left = max(int(cfg.algo.init_random_frames) - frames_done, 0)
-    kw = dict(frames_per_batch=int(c.frames_per_batch), total_frames=remaining,
-              init_random_frames=random_left or None)
+    kw = dict(
+        frames_per_batch=int(c.frames_per_batch),
+        total_frames=remaining,
+        init_random_frames=random_left or None,
+    )
     if int(c.num_workers) == 1:
         coll = Collector(env_factory(cfg_container), actor, **kw)
     else:
         from torchrl.weight_update import SharedMemWeightSyncScheme
 
-        coll = MultiSyncCollector([_EnvFn(cfg_container)] * int(c.num_workers), actor, cat_results="stack",
-                                  weight_sync_schemes={"policy": SharedMemWeightSyncScheme(atomic=True)}, **kw)
+        coll = MultiSyncCollector(
+            [_EnvFn(cfg_container)] * int(c.num_workers),
+            actor,
+            cat_results="stack",
+            weight_sync_schemes={"policy": SharedMemWeightSyncScheme(atomic=True)},
+            **kw,
+        )
     coll.set_seed(int(cfg.seed) + frames_done)
     return coll
 
@@ -113,8 +132,9 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
     scratch = Path(cfg.buffer.scratch_dir or run_dir / "replay")
     if scratch.exists():  # a previous (killed) process's memmaps: the checkpoint holds the buffer to restore
         shutil.rmtree(scratch)
-    replay = CompactReplay(int(cfg.buffer.size), int(cfg.algo.batch_size), scratch,
-                           compact=bool(cfg.buffer.compact))
+    replay = CompactReplay(
+        int(cfg.buffer.size), int(cfg.algo.batch_size), scratch, compact=bool(cfg.buffer.compact)
+    )
     state = {"frames": 0, "updates": 0, "episodes": 0, "last_success": None, "last_eval": None}
     logger_state = None
     if resume_path is not None:
@@ -124,15 +144,25 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
         except Exception as exc:
             raise CheckpointError(f"checkpoint {resume_path} is missing or corrupt: {exc}") from None
     logger, saved_mode = make_logger(cfg, run_dir, cfg_container, logger_state)
-    ckpt = Checkpoint(config=OmegaConf.to_container(cfg, resolve=False), agents=agents, **agents.optimizers,
-                      run_state=state, rng=GlobalRNGState())
+    ckpt = Checkpoint(
+        config=OmegaConf.to_container(cfg, resolve=False),
+        agents=agents,
+        **agents.optimizers,
+        run_state=state,
+        rng=GlobalRNGState(),
+    )
     if bool(cfg.checkpoint.save_buffer):
         ckpt.register("replay_buffer", replay)
     if logger is not None:
         ckpt.register("logger", logger)
-    runner = RunCheckpointer(ckpt, directory=ckpt_dir, interval=int(cfg.checkpoint.every_frames),
-                             keep_last=int(cfg.checkpoint.keep), resume_path=resume_path,
-                             optional=("logger", "replay_buffer"))
+    runner = RunCheckpointer(
+        ckpt,
+        directory=ckpt_dir,
+        interval=int(cfg.checkpoint.every_frames),
+        keep_last=int(cfg.checkpoint.keep),
+        resume_path=resume_path,
+        optional=("logger", "replay_buffer"),
+    )
     if resume_path is not None:
         try:
             runner.restore()
@@ -142,22 +172,40 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
 
     spec = net_spec(cfg)
     rng = cfg.current.get("intensity_range")
-    intensity = {"intensity": cfg.current.intensity} if rng is None else {
-        "intensity": None, "intensity_range": [float(x) for x in rng]}
+    intensity = (
+        {"intensity": cfg.current.intensity}
+        if rng is None
+        else {"intensity": None, "intensity_range": [float(x) for x in rng]}
+    )
     evaluator = None
     if int(cfg.eval.every_frames) > 0:
         from auv_torchrl.training.evaluator import TrainEvaluator
 
-        evaluator = TrainEvaluator(cfg_container, policy_factory(spec),
-                                   seed=int(cfg.seed) + int(cfg.eval.seed_offset), episodes=int(cfg.eval.episodes),
-                                   max_steps=int(cfg.env.max_steps), out_dir=run_dir / "eval", intensity=intensity)
+        evaluator = TrainEvaluator(
+            cfg_container,
+            policy_factory(spec),
+            seed=int(cfg.seed) + int(cfg.eval.seed_offset),
+            episodes=int(cfg.eval.episodes),
+            max_steps=int(cfg.env.max_steps),
+            out_dir=run_dir / "eval",
+            intensity=intensity,
+        )
     collector = None
     total = int(cfg.collector.total_frames)
     t_start, frames_start = time.perf_counter(), state["frames"]
-    bar = tqdm(total=total, initial=state["frames"], unit="frames", dynamic_ncols=True, mininterval=1.0,
-               disable=os.environ.get("AUV_NO_PROGRESS") == "1")
-    next_eval = (state["frames"] // int(cfg.eval.every_frames) + 1) * int(cfg.eval.every_frames) \
-        if evaluator else None
+    bar = tqdm(
+        total=total,
+        initial=state["frames"],
+        unit="frames",
+        dynamic_ncols=True,
+        mininterval=1.0,
+        disable=os.environ.get("AUV_NO_PROGRESS") == "1",
+    )
+    next_eval = (
+        (state["frames"] // int(cfg.eval.every_frames) + 1) * int(cfg.eval.every_frames)
+        if evaluator
+        else None
+    )
     next_log = state["frames"] + int(cfg.logger.log_every_frames)
     metrics: dict = {}
     try:
@@ -180,7 +228,9 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
             succ = _train_episode_success(batch)
             if succ is not None:
                 state["last_success"] = succ
-            if state["frames"] >= int(cfg.algo.init_random_frames) and len(replay) >= int(cfg.algo.batch_size):
+            if state["frames"] >= int(cfg.algo.init_random_frames) and len(replay) >= int(
+                cfg.algo.batch_size
+            ):
                 for _ in range(int(cfg.algo.updates_per_batch)):
                     metrics = agents.update(replay.sample())
                     state["updates"] += 1
@@ -197,11 +247,21 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
                 _log_train(logger, state, metrics, fps)
                 next_log += int(cfg.logger.log_every_frames)
             bar.update(n)
-            bar.set_postfix(fps=f"{fps:.0f}", success=_fmt(state["last_success"]),
-                            eval=_fmt(state["last_eval"]), refresh=False)
-            _write_json(run_dir / "progress.json", {"frames": state["frames"], "updates": state["updates"],
-                                                    "frames_per_s": round(fps, 2),
-                                                    "collector_pids": state_pids})
+            bar.set_postfix(
+                fps=f"{fps:.0f}",
+                success=_fmt(state["last_success"]),
+                eval=_fmt(state["last_eval"]),
+                refresh=False,
+            )
+            _write_json(
+                run_dir / "progress.json",
+                {
+                    "frames": state["frames"],
+                    "updates": state["updates"],
+                    "frames_per_s": round(fps, 2),
+                    "collector_pids": state_pids,
+                },
+            )
             runner.save(state["frames"])
         final = None
         if evaluator is not None:
@@ -215,17 +275,26 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
                     _log_eval(logger, final)
                     state["last_eval"] = final["mean_success_rate"]
         runner.save(state["frames"], force=True)
-        save_policy(run_dir / "policy.pt", agents.actor, spec,
-                    meta={"frames": state["frames"], "updates": state["updates"], "env": cfg_container["env"]})
-        summary = {"frames": state["frames"], "updates": state["updates"], "final_eval": final,
-                   "run_dir": str(run_dir)}
+        save_policy(
+            run_dir / "policy.pt",
+            agents.actor,
+            spec,
+            meta={"frames": state["frames"], "updates": state["updates"], "env": cfg_container["env"]},
+        )
+        summary = {
+            "frames": state["frames"],
+            "updates": state["updates"],
+            "final_eval": final,
+            "run_dir": str(run_dir),
+        }
         _write_json(run_dir / "summary.json", summary)
         return summary
     finally:
         bar.close()
         if collector is not None:
-            collector.shutdown(raise_on_error=False) if isinstance(collector, MultiSyncCollector) \
-                else collector.shutdown()
+            collector.shutdown(raise_on_error=False) if isinstance(
+                collector, MultiSyncCollector
+            ) else collector.shutdown()
         if evaluator is not None:
             evaluator.shutdown()
         if logger is not None:
@@ -254,8 +323,14 @@ def _log_eval(logger, res: dict) -> None:
     step = res["frames"]
     logger.log_scalar("eval/mean_success_rate", res["mean_success_rate"], step=step)
     for i, a in enumerate(res["per_agent"]):
-        for k in ("success_rate", "collisions", "mean_vertical_error", "mean_lateral_error", "pipe_in_view",
-                  "mean_steps"):
+        for k in (
+            "success_rate",
+            "collisions",
+            "mean_vertical_error",
+            "mean_lateral_error",
+            "pipe_in_view",
+            "mean_steps",
+        ):
             logger.log_scalar(f"eval/auv{i + 1}/{k}", a[k], step=step)
     log_eval_table(logger, res)
 

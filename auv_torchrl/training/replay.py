@@ -22,9 +22,14 @@ from torchrl.data.replay_buffers.samplers import RandomSampler
 PIX = ("agents", "observation", "pixels")
 NEXT_PIX = ("next", *PIX)
 VEC = ("current", "position", "pose")
-KEEP = [PIX, *[("agents", "observation", k) for k in VEC], ("agents", "action"), ("agents", "alive"),
-        *[("next", "agents", "observation", k) for k in VEC],
-        *[("next", "agents", k) for k in ("reward", "done", "terminated", "truncated")]]
+KEEP = [
+    PIX,
+    *[("agents", "observation", k) for k in VEC],
+    ("agents", "action"),
+    ("agents", "alive"),
+    *[("next", "agents", "observation", k) for k in VEC],
+    *[("next", "agents", k) for k in ("reward", "done", "terminated", "truncated")],
+]
 
 
 class ValidSampler(RandomSampler):
@@ -55,7 +60,7 @@ def compact_segments(batch: TensorDictBase) -> TensorDictBase:
             ends.append(t_len - 1)
         start = 0
         for end in ends:
-            seg = stream[start:end + 1]
+            seg = stream[start : end + 1]
             rows = seg.select(*KEEP).clone()
             rows.set("valid", torch.ones(rows.shape[0], dtype=torch.bool))
             tail = rows[-1:].clone()
@@ -69,7 +74,9 @@ def compact_segments(batch: TensorDictBase) -> TensorDictBase:
 class CompactReplay:
     """Replay of transitions without duplicated images; `sample()` returns obs and next obs pixels."""
 
-    def __init__(self, size: int, batch_size: int, scratch_dir: str | Path | None = None, compact: bool = True):
+    def __init__(
+        self, size: int, batch_size: int, scratch_dir: str | Path | None = None, compact: bool = True
+    ):
         self.compact = compact
         self.storage = LazyMemmapStorage(size, scratch_dir=None if scratch_dir is None else str(scratch_dir))
         self.batch_size = batch_size
@@ -133,11 +140,23 @@ def fake_batch(t_len: int, n_agents: int = 3, size: int = 16, done_at=(), seed: 
             obs["pixels"][d + 1] = torch.randint(0, 256, frames.shape[1:], dtype=torch.uint8, generator=g)
     act = torch.nn.functional.one_hot(torch.randint(6, (t_len, n_agents), generator=g), 6).bool()
     ag_done = done[:, None, :].expand(t_len, n_agents, 1).clone()
-    agents = TensorDict(observation=TensorDict(obs, [t_len, n_agents]), action=act,
-                        alive=torch.ones(t_len, n_agents, 1, dtype=torch.bool), batch_size=[t_len, n_agents])
-    nagents = TensorDict(observation=TensorDict(nxt, [t_len, n_agents]),
-                         reward=torch.randn(t_len, n_agents, 1, generator=g), done=ag_done,
-                         terminated=ag_done.clone(), truncated=torch.zeros_like(ag_done),
-                         batch_size=[t_len, n_agents])
-    return TensorDict(agents=agents, next=TensorDict(agents=nagents, done=done, batch_size=[t_len]),
-                      done=torch.zeros_like(done), batch_size=[t_len])
+    agents = TensorDict(
+        observation=TensorDict(obs, [t_len, n_agents]),
+        action=act,
+        alive=torch.ones(t_len, n_agents, 1, dtype=torch.bool),
+        batch_size=[t_len, n_agents],
+    )
+    nagents = TensorDict(
+        observation=TensorDict(nxt, [t_len, n_agents]),
+        reward=torch.randn(t_len, n_agents, 1, generator=g),
+        done=ag_done,
+        terminated=ag_done.clone(),
+        truncated=torch.zeros_like(ag_done),
+        batch_size=[t_len, n_agents],
+    )
+    return TensorDict(
+        agents=agents,
+        next=TensorDict(agents=nagents, done=done, batch_size=[t_len]),
+        done=torch.zeros_like(done),
+        batch_size=[t_len],
+    )

@@ -15,15 +15,22 @@ def check_config(cfg: DictConfig) -> None:
     checks = [
         (c.num_workers >= 1, f"collector.num_workers must be >= 1, got {c.num_workers}"),
         (c.frames_per_batch >= 1, f"collector.frames_per_batch must be >= 1, got {c.frames_per_batch}"),
-        (c.num_workers <= 1 or c.frames_per_batch % c.num_workers == 0,
-         f"collector.frames_per_batch={c.frames_per_batch} must be a multiple of "
-         f"collector.num_workers={c.num_workers}"),
-        (c.total_frames >= c.frames_per_batch,
-         f"collector.total_frames={c.total_frames} is smaller than collector.frames_per_batch={c.frames_per_batch}"),
+        (
+            c.num_workers <= 1 or c.frames_per_batch % c.num_workers == 0,
+            f"collector.frames_per_batch={c.frames_per_batch} must be a multiple of "
+            f"collector.num_workers={c.num_workers}",
+        ),
+        (
+            c.total_frames >= c.frames_per_batch,
+            f"collector.total_frames={c.total_frames} is smaller than collector.frames_per_batch={c.frames_per_batch}",
+        ),
         (a.batch_size >= 1, f"algo.batch_size must be >= 1, got {a.batch_size}"),
         (a.batch_size <= b.size, f"algo.batch_size={a.batch_size} is larger than buffer.size={b.size}"),
-        (b.size > c.frames_per_batch, f"buffer.size={b.size} must exceed collector.frames_per_batch="
-                                      f"{c.frames_per_batch} (one batch must fit with its episode tails)"),
+        (
+            b.size > c.frames_per_batch,
+            f"buffer.size={b.size} must exceed collector.frames_per_batch="
+            f"{c.frames_per_batch} (one batch must fit with its episode tails)",
+        ),
         (a.lr > 0, f"algo.lr must be > 0, got {a.lr}"),
         (0 <= a.gamma <= 1, f"algo.gamma must be in [0, 1], got {a.gamma}"),
         (0 < a.tau <= 1, f"algo.tau must be in (0, 1], got {a.tau}"),
@@ -33,13 +40,20 @@ def check_config(cfg: DictConfig) -> None:
         (e.episodes >= 1, f"eval.episodes must be >= 1, got {e.episodes}"),
         (e.every_frames >= 0, f"eval.every_frames must be >= 0 (0 = no evaluation), got {e.every_frames}"),
         (k.every_frames >= 1, f"checkpoint.every_frames must be >= 1, got {k.every_frames}"),
-        (k.every_frames % c.frames_per_batch == 0,
-         f"checkpoint.every_frames={k.every_frames} must be a multiple of collector.frames_per_batch="
-         f"{c.frames_per_batch} (checkpoints are written between batches)"),
+        (
+            k.every_frames % c.frames_per_batch == 0,
+            f"checkpoint.every_frames={k.every_frames} must be a multiple of collector.frames_per_batch="
+            f"{c.frames_per_batch} (checkpoints are written between batches)",
+        ),
         (k.keep >= 1, f"checkpoint.keep must be >= 1, got {k.keep}"),
-        (cfg.logger.backend in LOGGERS, f"logger.backend must be one of {LOGGERS}, got {cfg.logger.backend!r}"),
-        (cfg.logger.mode in ("offline", "online", "disabled"),
-         f"logger.mode must be offline | online | disabled, got {cfg.logger.mode!r}"),
+        (
+            cfg.logger.backend in LOGGERS,
+            f"logger.backend must be one of {LOGGERS}, got {cfg.logger.backend!r}",
+        ),
+        (
+            cfg.logger.mode in ("offline", "online", "disabled"),
+            f"logger.mode must be offline | online | disabled, got {cfg.logger.mode!r}",
+        ),
     ]
     for ok, msg in checks:
         if not ok:

@@ -52,7 +52,9 @@ def test_stacked_losses_and_updates_equal_per_agent_loop(rollout):
         ref = loop.losses(rollout, i)
         for k, v in ref.items():
             torch.testing.assert_close(res[k][i], v, rtol=1e-3, atol=1e-4)
-        torch.testing.assert_close(stacked.loss.log_alpha[i, 0], loop.losses_[i].log_alpha, rtol=1e-5, atol=1e-6)
+        torch.testing.assert_close(
+            stacked.loss.log_alpha[i, 0], loop.losses_[i].log_alpha, rtol=1e-5, atol=1e-6
+        )
 
 
 def test_loss_step_lowers_critic_loss_on_fixed_batch(rollout):
@@ -84,8 +86,15 @@ def test_rows_of_done_agents_are_not_learned_from(rollout):
 def test_paper_target_entropy_drives_alpha_to_floor(rollout):
     from auv_torchrl.agents.sac import masked_agent_mean
 
-    agents = SACAgents(NetSpec(image_size=16), lr=0.05, gamma=0.98, tau=0.05, alpha_init=1.0,
-                       target_entropy=-6.0, min_alpha=1e-3)
+    agents = SACAgents(
+        NetSpec(image_size=16),
+        lr=0.05,
+        gamma=0.98,
+        tau=0.05,
+        alpha_init=1.0,
+        target_entropy=-6.0,
+        min_alpha=1e-3,
+    )
     agents.update(rollout)
     with torch.no_grad():
         dist = agents.actor.get_dist(rollout.clone(False))

@@ -27,7 +27,10 @@ def test_tiny_run_leaves_policy_metrics_eval_and_checkpoints(tiny_run):
 
     run_dir, proc = tiny_run
     assert (run_dir / "config.yaml").is_file() and (run_dir / "policy.pt").is_file()
-    assert sorted(p.name for p in (run_dir / "eval").glob("step_*.json")) == ["step_200.json", "step_400.json"]
+    assert sorted(p.name for p in (run_dir / "eval").glob("step_*.json")) == [
+        "step_200.json",
+        "step_400.json",
+    ]
     res = json.loads((run_dir / "eval" / "step_400.json").read_text())
     check_result(res)
     assert res["frames"] == 400 and res["episodes"] == 2 and len(res["per_agent"]) == 3
@@ -77,11 +80,14 @@ def test_policy_file_checks(tiny_run, tmp_path):
     env.close()
 
 
-@pytest.mark.parametrize("override, message", [
-    (["algo.batch_size=2000"], "larger than buffer.size"),
-    (["collector.num_workers=0"], "num_workers must be >= 1"),
-    (["eval.episodes=0"], "eval.episodes must be >= 1"),
-])
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        (["algo.batch_size=2000"], "larger than buffer.size"),
+        (["collector.num_workers=0"], "num_workers must be >= 1"),
+        (["eval.episodes=0"], "eval.episodes must be >= 1"),
+    ],
+)
 def test_incompatible_settings_fail_before_any_worker(override, message, tmp_path):
     from auv_torchrl.training.loop import train
 
@@ -119,8 +125,14 @@ def test_dead_collector_worker_stops_training_with_named_error(tmp_path):
     run_dir = tmp_path / "run"
     args = [*TINY, "collector.total_frames=100000", "eval.every_frames=0", "checkpoint.every_frames=100000"]
     env = dict(os.environ, MUJOCO_GL="egl", PYOPENGL_PLATFORM="egl", AUV_NO_PROGRESS="1")
-    proc = subprocess.Popen([PY, "-m", "auv_torchrl.train", *args, f"hydra.run.dir={run_dir}"], cwd=REPO,
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [PY, "-m", "auv_torchrl.train", *args, f"hydra.run.dir={run_dir}"],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         pids = _wait_for(lambda: _progress(run_dir).get("collector_pids"), 180)
         os.kill(pids[1], signal.SIGKILL)
@@ -149,8 +161,16 @@ def test_every_option_composes():
             for current in ("roms", "uniform", "none"):
                 cfg = compose([f"algo={algo}", f"logger={logger}", f"current={current}"])
                 assert cfg.logger.backend == logger
-    cfg = compose(["current.intensity_range=[0.0,1.0]", "model.cnn_channels=[8,16]", "model.mlp_cells=[64]",
-                   "buffer.compact=false", "collector.num_workers=1", "checkpoint.save_buffer=false"])
+    cfg = compose(
+        [
+            "current.intensity_range=[0.0,1.0]",
+            "model.cnn_channels=[8,16]",
+            "model.mlp_cells=[64]",
+            "buffer.compact=false",
+            "collector.num_workers=1",
+            "checkpoint.save_buffer=false",
+        ]
+    )
     assert list(cfg.current.intensity_range) == [0.0, 1.0]
 
 
@@ -195,9 +215,14 @@ def test_sigkill_loses_at_most_one_checkpoint_interval_and_resume_restores(tmp_p
     every = 200
     args = [*TINY, "collector.total_frames=1200", f"checkpoint.every_frames={every}", "eval.every_frames=0"]
     env = dict(os.environ, MUJOCO_GL="egl", PYOPENGL_PLATFORM="egl", AUV_NO_PROGRESS="1")
-    proc = subprocess.Popen([PY, "-m", "auv_torchrl.train", *args, f"hydra.run.dir={run_dir}"], cwd=REPO,
-                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        [PY, "-m", "auv_torchrl.train", *args, f"hydra.run.dir={run_dir}"],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     try:
         _wait_for(lambda: _progress(run_dir).get("frames", 0) >= 700, 240)
     finally:
@@ -210,8 +235,10 @@ def test_sigkill_loses_at_most_one_checkpoint_interval_and_resume_restores(tmp_p
     saved = Checkpoint.read_component(ckpt, "run_state")
     assert killed_at - saved["frames"] <= every, (killed_at, saved)
     # resume without collecting more: the final policy is exactly the checkpointed actor
-    proc = run_train([f"resume={run_dir}", f"collector.total_frames={saved['frames']}", "eval.every_frames=0"],
-                     tmp_path / "resume1")
+    proc = run_train(
+        [f"resume={run_dir}", f"collector.total_frames={saved['frames']}", "eval.every_frames=0"],
+        tmp_path / "resume1",
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert f"at step {saved['frames']}" in proc.stderr + proc.stdout
     from auv_torchrl.agents.policy_io import read_policy_file

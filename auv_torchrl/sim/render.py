@@ -82,12 +82,12 @@ class CameraSet:
         data.mocap_pos[self.patch_ids] = pos
         mujoco.mj_kinematics(model, data)
 
-    def pipe_in_view(self, physics, route, z_axis: float) -> np.ndarray:
-        """True where some centreline point (every 1 m, at the pipe's axis height + radius) lies inside the
+    def pipe_in_view(self, physics, route, z_top: float) -> np.ndarray:
+        """True where some point of the pipe's top line (every 1 m, at height z_top) lies inside the
         camera's view frustum and within view_range: geometry only, no occlusion test."""
         data = physics.data.ptr
         pts = route.points[::2]
-        p3 = np.column_stack([pts, np.full(len(pts), z_axis + 0.0)])
+        p3 = np.column_stack([pts, np.full(len(pts), z_top)])
         cpos = data.cam_xpos[self.cam_ids]  # [N, 3]
         cmat = data.cam_xmat[self.cam_ids].reshape(-1, 3, 3)  # columns: right, up, backward
         rel = p3[None] - cpos[:, None]  # [N, P, 3]

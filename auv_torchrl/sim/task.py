@@ -264,9 +264,7 @@ class PipelineTask(composer.Task):
             cur = np.where(live[:, None], cur, self._obs["current"])
             pose = np.where(live[:, None], pose, self._obs["pose"])
             pos = np.where(live[:, None], pos, self._obs["position"])
-        in_view = self._cams.pipe_in_view(
-            physics, self.route, self.pipe_top - 0.5 * self.cfg.pipeline.diameter
-        )
+        in_view = self._cams.pipe_in_view(physics, self.route, self.pipe_top)
         status["pipe_in_view"] = np.where(live, in_view, prev["pipe_in_view"]) if prev else in_view
         self.reward = self.reward_fn(status, prev, live, first)
         self._status = status

@@ -35,6 +35,9 @@ def test_status_signs_follow_the_moves(make):
     hold(env, 4, 6)  # front
     s3 = env.task.status()
     assert (s3["progress"] > s2["progress"] + 0.015).all()
+    hold(env, 2, 8)  # far off to the left: AUV 2 (track 3 m left of the pipe) loses sight of it
+    s4 = env.task.status()
+    assert s4["lateral_error"][2] > 8.0 and not s4["pipe_in_view"][2]
 
 
 def test_success_at_the_target_ends_the_episode(make):

@@ -6,7 +6,8 @@
 #   TRAIN_EVAL_EPISODES, EVAL_EVERY  the training-time learning-curve evaluator (eval.episodes,
 #                eval.every_frames of auv-train; empty: the recipe's defaults). Table 1 cells come from the
 #                separate EPISODES-episode auv-eval of each run's final policy.pt, never from these.
-#   LAUNCHER     basic | local_parallel (joblib) | slurm (submitit)  default basic
+#   LAUNCHER     basic | local_parallel | slurm (submitit)           default basic
+#                (local_parallel: parallel auv-train processes, auv-eval sweeps via joblib)
 #   AUV_N_JOBS   jobs at once with LAUNCHER=local_parallel          default 2
 #   LOGGER       csv | tensorboard | wandb                          default csv
 #   SWEEP_DIR    the sweep's folder                                 default multirun/<name>/<UTC time>
@@ -49,6 +50,17 @@ case "$LAUNCHER" in  # the hydra/launcher choice; basic is Hydra's sequential de
   slurm) LAUNCH_ARG="hydra/launcher=slurm" ;;
   *) echo "launch: unknown LAUNCHER=$LAUNCHER (basic | local_parallel | slurm)" >&2; exit 2 ;;
 esac
+
+# parallel_train: stdin lines "SUBDIR OVERRIDE...": one plain auv-train per line, AUV_N_JOBS at once, in
+# $SWEEP_DIR/train/SUBDIR (log beside it). LAUNCHER=local_parallel trains this way because torchrl's worker
+# processes cannot start inside joblib's loky workers. Overrides are split on spaces (xargs quoting).
+parallel_train() {
+  mkdir -p "$SWEEP_DIR/train"
+  export BIN SWEEP_DIR
+  xargs -P "${AUV_N_JOBS:-2}" -L 1 bash -c 'sub="$1"; shift
+    "$BIN/auv-train" "$@" "hydra.run.dir=$SWEEP_DIR/train/$sub" > "$SWEEP_DIR/train/$sub.log" 2>&1 \
+      || { echo "launch: training job $sub failed (see $SWEEP_DIR/train/$sub.log)" >&2; exit 1; }' _
+}
 
 train_common() {  # overrides every training job of a sweep gets
   local out=("logger=$LOGGER")

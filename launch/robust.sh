@@ -14,9 +14,15 @@ mkdir -p "$SWEEP_DIR"
 START=$(date +%s)
 
 mapfile -t COMMON < <(train_common)
-"$BIN/auv-train" -m "current.intensity_range=$RANGE" "seed=$SEEDS" "${COMMON[@]}" "$LAUNCH_ARG" \
-  "hydra.sweep.dir=$SWEEP_DIR/train" 'hydra.sweep.subdir=dr_s${seed}' \
-  ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"}
+if [[ "$LAUNCHER" == local_parallel ]]; then
+  for s in ${SEEDS//,/ }; do
+    echo "dr_s$s current.intensity_range=$RANGE seed=$s ${COMMON[*]} ${TRAIN_ARGS[*]}"
+  done | parallel_train
+else
+  "$BIN/auv-train" -m "current.intensity_range=$RANGE" "seed=$SEEDS" "${COMMON[@]}" "$LAUNCH_ARG" \
+    "hydra.sweep.dir=$SWEEP_DIR/train" 'hydra.sweep.subdir=dr_s${seed}' \
+    ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"}
+fi
 
 IFS=, read -r -a LEVELS <<< "$INTENSITIES"
 for job in "$SWEEP_DIR"/train/*/; do

@@ -13,8 +13,14 @@ mkdir -p "$SWEEP_DIR"
 START=$(date +%s)
 
 mapfile -t COMMON < <(train_common)
-"$BIN/auv-train" -m "current.intensity=$INTENSITIES" "seed=$SEEDS" "${COMMON[@]}" \
-  "$LAUNCH_ARG" hydra/output=table1 "hydra.sweep.dir=$SWEEP_DIR/train" ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"}
+if [[ "$LAUNCHER" == local_parallel ]]; then
+  for i in ${INTENSITIES//,/ }; do for s in ${SEEDS//,/ }; do
+    echo "i${i}_s$s current.intensity=$i seed=$s ${COMMON[*]} ${TRAIN_ARGS[*]}"
+  done; done | parallel_train
+else
+  "$BIN/auv-train" -m "current.intensity=$INTENSITIES" "seed=$SEEDS" "${COMMON[@]}" \
+    "$LAUNCH_ARG" hydra/output=table1 "hydra.sweep.dir=$SWEEP_DIR/train" ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"}
+fi
 
 # each job's evaluation at its own intensity (auv-train's own evaluator only writes the learning curve,
 # eval/step_<frames>.json); an eval.json already there (a rerun) is kept

@@ -1,8 +1,9 @@
-# Local parallel sweep jobs through hydra-joblib-launcher (installed with the project).
-#   bash launch/table1.sh                      # LAUNCHER=local_parallel is the script's default
-#   auv-train -m hydra/launcher=local_parallel hydra.launcher.n_jobs=4 current.intensity=0.25,0.5
-# n_jobs: jobs at once (env AUV_N_JOBS, default 2). Each job starts collector.num_workers env processes of
-# its own, so keep n_jobs * (collector.num_workers + 1) near the number of cores.
+# Local parallel Hydra jobs through hydra-joblib-launcher (installed with the project); n_jobs from the
+# env AUV_N_JOBS (default 2). launch/*.sh use it for the auv-eval sweeps (baselines) with
+# LAUNCHER=local_parallel:  auv-eval -m hydra/launcher=local_parallel policy=los,random current.intensity=...
+# Not for auv-train: its collector and evaluator worker processes cannot start inside joblib's loky workers
+# (loky's pickler cannot send the memory-mapped replay/env objects; see docs/REPORTING.md), so the scripts
+# run parallel training jobs as separate auv-train processes instead.
 defaults:
   - joblib
   - _self_

@@ -2,7 +2,8 @@
 
 `python -m auv_torchrl.envs.bench [--steps N] [override ...]` or `auv-bench --only env`.
 Both loops run the same action sequence (mostly "front", some random moves), reset when the episode ends,
-on one thread, in alternating blocks so that machine load hits both alike. The wrapper's overhead is given
+on one thread, in alternating blocks (each block replays the same seeded episode in both loops, so they
+simulate and render exactly the same states) so that machine load hits both alike. The wrapper's overhead is given
 three ways: from the two rates, as the median over blocks, and in-loop (TorchRL loop time outside the
 composer env's step/reset over the time inside it; the least sensitive to other load on the machine).
 """
@@ -52,10 +53,14 @@ def bench_env(
 
         return call
 
-    td = env.reset()
     raw.reset()
+    for k in range(min(20, steps)):  # warm-up: first renders compile shaders
+        raw.step(acts[k])
     for r in range(rounds):
+        # both loops replay the same episode (seed + r) with the same actions: identical states and renders
         block = range(r * per, min((r + 1) * per, steps))
+        raw._random_state = np.random.RandomState(seed + r)
+        raw.reset()
         t0 = time.perf_counter()
         for k in block:
             ts = raw.step(acts[k])
@@ -64,6 +69,8 @@ def bench_env(
         dt_raw = time.perf_counter() - t0
         t_raw += dt_raw
         n_raw += len(block)
+        env.set_seed(seed + r)
+        td = env.reset()
         raw.step, raw.reset = timed(raw_step), timed(raw_reset)
         t0 = time.perf_counter()
         for k in block:

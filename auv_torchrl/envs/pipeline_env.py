@@ -16,6 +16,10 @@ INFO_FLOAT = ("vertical_error", "lateral_error", "progress", "path_heading", "di
 INFO_BOOL = ("success", "collision", "lost", "pipe_in_view")
 INFO_KEYS = INFO_BOOL + INFO_FLOAT
 
+# The wrapper builds 4 TensorDicts per step from tensors it made itself with the right shapes: skip the
+# per-leaf validation of the public constructor (a quarter of the wrapper's cost) when tensordict has it.
+_new_td = getattr(TensorDict, "_new_unsafe", None) or TensorDict
+
 
 class AUVPipelineEnv(EnvBase):
     """N AUVs, one group "agents" with batch [N]; the env's own batch size is [].
@@ -78,6 +82,7 @@ class AUVPipelineEnv(EnvBase):
             done=root_flag.clone(), terminated=root_flag.clone(), truncated=root_flag.clone()
         )
         self._ts = None
+        self._bs_agents, self._bs_root = torch.Size([n]), torch.Size([])
 
     # ---- EnvBase ---------------------------------------------------------------------------------
     def _set_seed(self, seed: int | None):
@@ -108,19 +113,19 @@ class AUVPipelineEnv(EnvBase):
         floats = torch.from_numpy(np.stack([st[k] for k in INFO_FLOAT]).astype(np.float32).reshape(-1, n, 1))
         vec = torch.from_numpy(np.stack([o["current"], o["position"], o["pose"]]).astype(np.float32))
         agents = {
-            "observation": TensorDict(
+            "observation": _new_td(
                 {
                     "pixels": torch.from_numpy(np.ascontiguousarray(o["pixels"].transpose(0, 3, 1, 2))),
                     "current": vec[0],
                     "position": vec[1],
                     "pose": vec[2],
                 },
-                batch_size=(n,),
+                batch_size=self._bs_agents,
             ),
-            "info": TensorDict(
+            "info": _new_td(
                 {k: flags[4 + i] for i, k in enumerate(INFO_BOOL)}
                 | {k: floats[i] for i, k in enumerate(INFO_FLOAT)},
-                batch_size=(n,),
+                batch_size=self._bs_agents,
             ),
             "alive": flags[0],
             "done": flags[1],
@@ -134,14 +139,14 @@ class AUVPipelineEnv(EnvBase):
         root = torch.from_numpy(
             np.array([[all_done], [all_done and not any_trunc], [all_done and any_trunc]])
         )
-        return TensorDict(
+        return _new_td(
             {
-                "agents": TensorDict(agents, batch_size=(n,)),
+                "agents": _new_td(agents, batch_size=self._bs_agents),
                 "done": root[0],
                 "terminated": root[1],
                 "truncated": root[2],
             },
-            batch_size=(),
+            batch_size=self._bs_root,
         )
 
     # ---- extras ----------------------------------------------------------------------------------

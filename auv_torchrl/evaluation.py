@@ -200,6 +200,7 @@ def write_gif(frames: list, path: str | os.PathLike, fps: float = 8.0) -> Path:
     os.close(fd)
     try:
         iio.imwrite(tmp, np.stack(frames), extension=".gif", duration=1000.0 / fps, loop=0)
+        os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -216,6 +217,7 @@ def write_json(result: dict, path: str | os.PathLike) -> Path:
         with os.fdopen(fd, "w") as f:
             json.dump(result, f, indent=1)
             f.write("\n")
+        os.chmod(tmp, 0o644)  # mkstemp makes 0600; results are for everyone to read
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

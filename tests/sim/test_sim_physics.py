@@ -30,7 +30,7 @@ def test_unpowered_auv_drifts_with_the_current(make, intensity, direction):
 def test_front_in_still_water_reaches_cruise_speed(make, cruise):
     env, cfg = make(["current=none", f"env.auv.cruise_speed={cruise}", *WIDE, "env.pipeline.length=300"])
     env.reset()
-    hold(env, 4, 60)  # 30 s
+    hold(env, 4, 40)  # 20 s
     speed = np.linalg.norm(velocities(env), axis=1)
     assert speed == pytest.approx(np.full(cfg.env.n_agents, cruise), rel=0.02)
 

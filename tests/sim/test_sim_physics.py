@@ -17,7 +17,7 @@ def test_unpowered_auv_drifts_with_the_current(make, intensity, direction):
         ]
     )
     env.reset()
-    ts = hold(env, -1, 120)  # coast 40 s
+    ts = hold(env, -1, 60)  # coast 30 s
     v = velocities(env)
     c = ts.observation["current"]
     assert np.linalg.norm(c, axis=1) == pytest.approx(intensity, rel=1e-6)

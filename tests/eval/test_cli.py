@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from auv_torchrl.config import compose
-from auv_torchrl.errors import ConfigError
+from auv_torchrl.errors import CheckpointError, ConfigError
 from auv_torchrl.evaluate import _precheck, run
 from auv_torchrl.evaluation import check_result
 
@@ -81,3 +81,36 @@ def test_auv_eval_end_to_end_writes_contract_json(tmp_path):
     assert all(len(p) == 3 for p in ex["route"]) and all(len(p) == 3 for p in ex["agents"][0])
     assert json.loads((tmp_path / "run" / "eval.json").read_text()) == result
     assert "success" in proc.stdout and "mean_success" in proc.stdout
+
+
+def _saved_policy(path, image_size=16):
+    from auv_torchrl.agents.policy_io import save_policy
+    from auv_torchrl.agents.sac import NetSpec, make_actor
+
+    spec = NetSpec(image_size=image_size)
+    return save_policy(path, make_actor(spec.make()), spec)
+
+
+def test_checkpoint_policy_in_process(tmp_path):
+    ckpt = _saved_policy(tmp_path / "run" / "policy.pt")
+    cfg = compose(["policy=checkpoint", "eval.episodes=1", f"eval.output={tmp_path / 'c.json'}", *TINY],
+                  config_name="evaluate")
+    cfg.checkpoint = str(ckpt)
+    result = run(cfg)
+    check_result(result)
+    assert result["policy"] == "checkpoint" and result["config"]["checkpoint"] == str(ckpt)
+    (tmp_path / "bad.pt").write_bytes(b"not a policy")
+    cfg.checkpoint = str(tmp_path / "bad.pt")
+    with pytest.raises(CheckpointError, match="bad.pt"):
+        run(cfg)
+
+
+@pytest.mark.slow
+def test_checkpoint_path_on_the_command_line(tmp_path):
+    """`checkpoint=PATH` although conf/checkpoint/ is also a config group (training's)."""
+    ckpt = _saved_policy(tmp_path / "run" / "policy.pt")
+    out = tmp_path / "ck.json"
+    proc = _auv_eval(["policy=checkpoint", f"checkpoint={ckpt}", "eval.episodes=1", f"eval.output={out}",
+                      f"hydra.run.dir={tmp_path / 'h'}", *TINY], tmp_path, script=True)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert json.loads(out.read_text())["config"]["checkpoint"] == str(ckpt)

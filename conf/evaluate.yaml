@@ -1,4 +1,5 @@
-# auv-eval: evaluate a policy (random | los | checkpoint) on held-out routes and seeds.
+# auv-eval: evaluate a policy (random | los | checkpoint) on held-out routes and seeds (docs/BASELINES.md).
+#   auv-eval policy=los current.intensity=0.5 eval.episodes=150 seed=0 eval.output=results/los_0.5.json
 defaults:
   - base_evaluate
   - env: default
@@ -7,5 +8,5 @@ defaults:
   - _self_
 
 seed: 0
-policy: los
-checkpoint: null
+policy: los        # random | los | checkpoint
+checkpoint: null   # policy=checkpoint: a policy.pt or a training run dir

@@ -42,11 +42,17 @@ def cnn_out_features(image_size: int, channels) -> int:
 
 
 class _Inputs(nn.Module):
-    """uint8 pixels -> float in [0, 1]; vectors scaled to O(1) and concatenated."""
+    """uint8 pixels -> float in [0, 1]; vectors scaled to O(1) and concatenated.
 
-    def __init__(self, position_scale: float):
+    Position: x, y (metres along a ~100 m route) times `position_scale`, the height z (1 to 6.5 m inside the
+    lost-track band) times `height_scale`: with one scale for all three, z * 0.02 varied by ~0.1 and the
+    network could hardly see the quantity that ends most episodes."""
+
+    def __init__(self, position_scale: float, height_scale: float | None = None):
         super().__init__()
-        self.register_buffer("vec_scale", torch.tensor([1.0] * 3 + [position_scale] * 3 + [1 / torch.pi] * 3))
+        hs = position_scale if height_scale is None else height_scale
+        scale = [1.0] * 3 + [position_scale] * 2 + [hs] + [1 / torch.pi] * 3
+        self.register_buffer("vec_scale", torch.tensor(scale))
 
     def forward(self, pixels, current, position, pose):
         x = pixels.to(torch.float32) / 255.0
@@ -65,11 +71,12 @@ class StackedAgentNet(nn.Module):
         cnn_channels=None,
         mlp_cells=None,
         position_scale: float = 0.02,
+        height_scale: float | None = None,
     ):
         super().__init__()
         cnn_channels = tuple(cnn_channels or DEFAULT_CNN)
         mlp_cells = tuple(mlp_cells or DEFAULT_MLP)
-        self.inputs = _Inputs(position_scale)
+        self.inputs = _Inputs(position_scale, height_scale)
         self.cnn = MultiAgentConvNet(
             n_agents, centralized=False, share_params=False, in_features=3, **_cnn_kwargs(cnn_channels)
         )
@@ -100,11 +107,12 @@ class LoopAgentNet(nn.Module):
         cnn_channels=None,
         mlp_cells=None,
         position_scale: float = 0.02,
+        height_scale: float | None = None,
     ):
         super().__init__()
         cnn_channels = tuple(cnn_channels or DEFAULT_CNN)
         mlp_cells = tuple(mlp_cells or DEFAULT_MLP)
-        self.inputs = _Inputs(position_scale)
+        self.inputs = _Inputs(position_scale, height_scale)
         feat = cnn_out_features(image_size, cnn_channels)
         self.cnns = nn.ModuleList(
             ConvNet(in_features=3, **_cnn_kwargs(cnn_channels)) for _ in range(n_agents)

@@ -24,6 +24,7 @@ from torchrl.objectives import DiscreteSACLoss, SoftUpdate, ValueEstimators
 
 from auv_torchrl.agents.networks import N_ACTIONS, VECTOR_KEYS, LoopAgentNet, StackedAgentNet
 
+FRONT = 4  # sim ACTIONS: 0 up, 1 down, 2 left, 3 right, 4 front, 5 back
 OBS_KEYS = [("agents", "observation", k) for k in ("pixels", *VECTOR_KEYS)]
 ACTION_KEY = ("agents", "action")
 ALIVE_KEY = ("agents", "alive")
@@ -49,6 +50,7 @@ class NetSpec:
     cnn_channels: tuple | None = None
     mlp_cells: tuple | None = None
     position_scale: float = 0.02
+    height_scale: float | None = None  # None: position_scale (the vec_scale buffer travels in the state dict)
 
     def make(self, stacked: bool = True, n_agents: int | None = None) -> nn.Module:
         cls = StackedAgentNet if stacked else LoopAgentNet
@@ -59,6 +61,7 @@ class NetSpec:
             self.cnn_channels,
             self.mlp_cells,
             self.position_scale,
+            self.height_scale,
         )
 
 
@@ -145,11 +148,18 @@ class SACAgents(nn.Module):
         target_entropy: float | None,
         min_alpha: float | None = 1e-4,
         max_alpha: float | None = None,
+        front_bias: float = 0.0,
     ):
         super().__init__()
         self.spec = spec
         target_entropy = default_target_entropy() if target_entropy is None else float(target_entropy)
-        self.actor = make_actor(spec.make())
+        net = spec.make()
+        if front_bias:
+            # exploration prior, no privileged input: the initial policy favours `front` (the move that makes
+            # progress) instead of a uniform draw whose up/down/left/right walk leaves the band in ~11 steps
+            with torch.no_grad():
+                net.mlp.params[max(net.mlp.params.keys(), key=int)]["bias"][:, FRONT] += front_bias
+        self.actor = make_actor(net)
         self.loss = make_loss(
             self.actor,
             make_qvalue(spec.make()),

@@ -18,13 +18,15 @@ class AlgoConfig:
     max_alpha: float | None = None
     updates_per_batch: int = 1  # gradient steps per collected batch (all agents in one stacked step)
     init_random_frames: int = 1000  # uniform-random moves before the first update
+    front_bias: float = 0.0  # added to the initial `front` logit of every actor (docs/TRAINING.md)
 
 
 @dataclass
 class ModelConfig:
     cnn_channels: list[int] | None = None  # None: [8, 16, 32] (5x5, 3x3, 3x3, stride 2)
     mlp_cells: list[int] | None = None  # None: [128, 128]
-    position_scale: float = 0.02  # position metres -> O(1) network inputs
+    position_scale: float = 0.02  # position x, y metres -> O(1) network inputs
+    height_scale: float | None = None  # position z; None: position_scale
 
 
 @dataclass

@@ -35,6 +35,7 @@ def net_spec(cfg: DictConfig) -> NetSpec:
         cnn_channels=None if m.cnn_channels is None else tuple(m.cnn_channels),
         mlp_cells=None if m.mlp_cells is None else tuple(m.mlp_cells),
         position_scale=float(m.position_scale),
+        height_scale=None if m.get("height_scale") is None else float(m.height_scale),
     )
 
 
@@ -49,6 +50,7 @@ def make_agents(cfg: DictConfig) -> SACAgents:
         target_entropy=a.target_entropy,
         min_alpha=a.min_alpha,
         max_alpha=a.max_alpha,
+        front_bias=float(a.get("front_bias", 0.0)),
     )
 
 

@@ -2,14 +2,17 @@ defaults:
   - base_algo
   - _self_
 
-# Working values for the three per-AUV discrete SAC agents (docs/TRAINING.md).
+# Working values for the three per-AUV discrete SAC agents (docs/TRAINING.md, "Learning speed").
 name: discrete_sac
 lr: 3.0e-4
 batch_size: 64
 gamma: 0.98
 tau: 0.01
-alpha_init: 0.2
+# 0.05, not 0.2: a step of progress is worth ~0.1 reward, alpha * H at 0.2 was ~0.2-0.36, and at lr 3e-4 the
+# temperature moves only ~10% in the updates of a default run, so the entropy bonus swamped the task
+alpha_init: 0.05
 target_entropy: null  # 0.6 * ln 6 = 1.08 nats
 min_alpha: 1.0e-4
-updates_per_batch: 8
-init_random_frames: 2000
+updates_per_batch: 16  # 8 gave 248 updates in 8 000 frames; 16 doubles them for ~1/3 fewer frames/s
+init_random_frames: 1000
+front_bias: 0.0  # > 0: initial actors favour `front` (1.5: ~47% vs 17% uniform); docs/TRAINING.md

@@ -108,3 +108,27 @@ def test_paper_target_entropy_drives_alpha_to_floor(rollout):
     alpha = agents.loss._alpha.reshape(-1)
     # entropy of a 6-way categorical is >= 0 > -6: the temperature gradient never changes sign
     assert (alpha <= 1e-3 * 1.0001).all(), alpha
+
+
+def test_front_bias_prior_and_height_scale():
+    """algo.front_bias raises every actor's initial `front` logit (in the parameters the loss trains); the
+    position input scales z by height_scale and x, y by position_scale."""
+    torch.manual_seed(0)
+    spec = NetSpec(image_size=16, height_scale=0.5)
+    plain = SACAgents(spec, **HP)
+    torch.manual_seed(0)
+    biased = SACAgents(spec, **HP, front_bias=2.0)
+    px = torch.randint(0, 256, (5, 3, 3, 16, 16), dtype=torch.uint8)
+    vec = [torch.randn(5, 3, 3) for _ in range(3)]
+    la = plain.actor.module[0].module(px, *vec)
+    lb = biased.actor.module[0].module(px, *vec)
+    torch.testing.assert_close(lb[..., 4] - la[..., 4], torch.full_like(la[..., 4], 2.0))
+    torch.testing.assert_close(lb[..., :4], la[..., :4])
+    key = "module.0.module.mlp.params.4.bias"
+    diff = (
+        biased.loss.actor_network_params.flatten_keys()[key]
+        - plain.loss.actor_network_params.flatten_keys()[key]
+    )
+    torch.testing.assert_close(diff[:, 4], torch.full((3,), 2.0))
+    scale = plain.actor.module[0].module.inputs.vec_scale
+    torch.testing.assert_close(scale[3:6], torch.tensor([0.02, 0.02, 0.5]))

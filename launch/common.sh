@@ -15,8 +15,8 @@
 #   REPORT       1: run auv-report on the sweep at the end          default 1
 #   VIDEO        1: auv-report --video (one episode, overview camera) default 0
 # Arguments after the script name are extra overrides for auv-train (algo=vhm_sac_paper, env.camera.size=32,
-# ...); those of the env and current groups are passed to auv-eval too, so the evaluation env is the
-# training env with only the intensity set.
+# ...). Every auv-eval gets the composed env and current groups of the training runs (.hydra/config.yaml),
+# so the evaluation env is the training env with only the intensity set.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -39,10 +39,6 @@ TRAIN_EVAL_EPISODES="${TRAIN_EVAL_EPISODES:-}"
 EVAL_EVERY="${EVAL_EVERY:-}"
 
 TRAIN_ARGS=("$@")
-EVAL_ARGS=()
-for a in "$@"; do
-  case "$a" in env.* | env=* | current.* | current=* | +env.* | +current.*) EVAL_ARGS+=("$a") ;; esac
-done
 
 case "$LAUNCHER" in  # the hydra/launcher choice; basic is Hydra's sequential default
   basic) LAUNCH_ARG="hydra/launcher=basic" ;;
@@ -79,21 +75,41 @@ for k in sys.argv[2].split("."):
 print("null" if c is None else c)' "$1" "$2"
 }
 
-# eval_checkpoint JOB_DIR INTENSITY OUT_JSON: 150 held-out episodes of the job's policy.pt at INTENSITY
-eval_checkpoint() {
-  local job="$1" inten="$2" out="$3" seed
-  seed="$(job_field "$job" seed)"
-  "$BIN/auv-eval" policy=checkpoint "checkpoint=$job/policy.pt" "seed=$seed" \
-    "current.intensity=$inten" current.intensity_range=null "eval.episodes=$EPISODES" "eval.output=$out" \
-    "hydra.run.dir=$(dirname "$out")/.eval_$(basename "$out" .json)" ${EVAL_ARGS[@]+"${EVAL_ARGS[@]}"}
+job_env_overrides() {  # the job's composed env and current groups as auv-eval overrides (one a line)
+  "$PY" - "$1" <<'PYEOF'
+import json, sys, yaml
+c = yaml.safe_load(open(sys.argv[1] + "/.hydra/config.yaml"))
+def emit(prefix, v):
+    if isinstance(v, dict) and v:
+        for k, x in v.items():
+            emit(f"{prefix}.{k}", x)
+    elif prefix not in ("current.intensity", "current.intensity_range"):
+        print(f"{prefix}={'null' if v is None else json.dumps(v).replace(chr(34), chr(39))}")
+for group in ("env", "current"):
+    emit(group, c[group])
+PYEOF
 }
 
-# los and random at every intensity, same episodes and held-out seeds as the trained policy (first seed)
+# eval_checkpoint JOB_DIR INTENSITY OUT_JSON: 150 held-out episodes of the job's policy.pt at INTENSITY, in
+# the job's own env and current settings (camera size, offsets, ...) with only the intensity fixed
+eval_checkpoint() {
+  local job="$1" inten="$2" out="$3" seed jobenv
+  seed="$(job_field "$job" seed)"
+  mapfile -t jobenv < <(job_env_overrides "$job")
+  "$BIN/auv-eval" policy=checkpoint "checkpoint=$job/policy.pt" "seed=$seed" "${jobenv[@]}" \
+    "current.intensity=$inten" current.intensity_range=null "eval.episodes=$EPISODES" "eval.output=$out" \
+    "hydra.run.dir=$(dirname "$out")/.eval_$(basename "$out" .json)"
+}
+
+# los and random at every intensity, same episodes, held-out seeds (first seed) and env as the trained runs
 eval_baselines() {
   [[ "$BASELINES" == 1 ]] || return 0
+  local first jobenv=()
+  first="$(find "$SWEEP_DIR/train" -mindepth 2 -maxdepth 3 -path '*/.hydra/config.yaml' | sort | head -1)"
+  [[ -n "$first" ]] && mapfile -t jobenv < <(job_env_overrides "$(dirname "$(dirname "$first")")")
   "$BIN/auv-eval" -m policy=los,random "current.intensity=$INTENSITIES" "seed=${SEEDS%%,*}" \
     "eval.episodes=$EPISODES" "$LAUNCH_ARG" "hydra.sweep.dir=$SWEEP_DIR/baselines" \
-    'hydra.sweep.subdir=${policy}_i${current.intensity}' ${EVAL_ARGS[@]+"${EVAL_ARGS[@]}"}
+    'hydra.sweep.subdir=${policy}_i${current.intensity}' ${jobenv[@]+"${jobenv[@]}"}
 }
 
 report() {

@@ -41,7 +41,7 @@ class EvalResult:
     episode_example: dict[str, Any] | None = None
     run_dir: Path | None = None
     train_cfg: dict[str, Any] | None = None
-    intensity_range: list[float] | None = None
+    intensity_range: list[float] | None = None  # a curve point of a domain-randomised run ([] if unstated)
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @property
@@ -85,8 +85,8 @@ def _check_example(path: Path, ex: Any, n_agents: int) -> dict[str, Any]:
 def parse_eval(path: Path, data: Any, curve_point: bool = False) -> EvalResult:
     """Validate one eval JSON object; raise ReportError naming the file and the field at fault.
 
-    curve_point: a training-time eval/step_<frames>.json, whose intensity may be the [lo, hi] range of a
-    domain-randomised run."""
+    curve_point: a training-time eval/step_<frames>.json, whose intensity may be the [lo, hi] range (or
+    null) of a domain-randomised run."""
     if not isinstance(data, dict):
         raise _bad(path, f"top level is {type(data).__name__}, expected an object")
     for key in ("policy", "intensity", "episodes", "per_agent", "mean_success_rate"):
@@ -96,6 +96,8 @@ def parse_eval(path: Path, data: Any, curve_point: bool = False) -> EvalResult:
     if not isinstance(policy, str) or not policy:
         raise _bad(path, "policy must be a non-empty string")
     rng = None
+    if intensity is None and curve_point:  # the training-time evaluator of a domain-randomised run
+        rng, intensity = [], 0.0
     if isinstance(intensity, list) and len(intensity) == 2 and all(_num(x) for x in intensity):
         if not curve_point:  # a domain-randomised evaluation: no Table 1 column to put it in
             raise ReportError(

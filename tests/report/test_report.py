@@ -15,6 +15,7 @@ import pytest
 import yaml
 from report_fixtures import LOS, SAC, eval_json, make_sweep, train_cfg, write
 
+from auv_torchrl.errors import ReportError
 from auv_torchrl.evaluation import wilson_interval
 from auv_torchrl.report import figures
 from auv_torchrl.report.cli import main
@@ -275,3 +276,23 @@ def test_video_errors_are_named_before_anything_is_written(sweep, tmp_path, caps
     for p in bare.rglob("policy.pt"):
         p.unlink()
     _fails([bare, "--video"], capsys, "--video: no run dir with policy.pt")
+
+
+@pytest.mark.parametrize("intensity", [None, [0.25, 1.0]])
+def test_learning_curve_of_a_domain_randomised_run(tmp_path, intensity):
+    run = tmp_path / "robust" / "dr_s0"
+    write(run / ".hydra" / "config.yaml", yaml.safe_dump(train_cfg(0.5, 0, intensity_range=[0.25, 1.0])))
+    for frames in (100, 200):
+        d = eval_json("checkpoint", 0.5, (1, 2, 3), episodes=10, seed=0, frames=frames)
+        d["intensity"] = intensity
+        write(run / "eval" / f"step_{frames}.json", d)
+    write(run / "eval_i0.5.json", eval_json("checkpoint", 0.5, LOS[0.5], seed=0))
+    assert main([str(tmp_path / "robust")]) == 0
+    fig = figures.learning_curve_figure(collect([tmp_path / "robust"]).curves)
+    assert [a.get_title() for a in fig.axes] == ["sac-robust, domain-randomised"]
+    # as a Table 1 result (not a curve point) a range is refused, naming the file
+    d = eval_json("checkpoint", 0.5, LOS[0.5], seed=0)
+    d["intensity"] = [0.25, 1.0]
+    bad = write(tmp_path / "dr.json", d)
+    with pytest.raises(ReportError, match="intensity is a range"):
+        collect([bad])

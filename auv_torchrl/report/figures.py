@@ -24,6 +24,14 @@ def table1_figure(main: Table, baselines: list[Table]) -> Figure:
     width = 0.8 / n
     fig, ax = plt.subplots(figsize=(10, 4.5), constrained_layout=True)
     x = np.arange(len(main.intensities))
+    labelled: set[str] = set()
+
+    def once(label: str) -> str | None:  # one legend entry per series, on its first drawn cell
+        if label in labelled:
+            return None
+        labelled.add(label)
+        return label
+
     for r, name in enumerate(rows):
         color = "0.35" if name == "Average" else AGENT_COLORS[r % len(AGENT_COLORS)]
         for j, inten in enumerate(main.intensities):
@@ -38,7 +46,7 @@ def table1_figure(main: Table, baselines: list[Table]) -> Figure:
                 100 * c.rate,
                 width * 0.9,
                 color=color,
-                label=name if j == 0 else None,
+                label=once(name),
                 yerr=[[100 * (c.rate - lo)], [100 * (hi - c.rate)]],
                 capsize=2,
                 gid=f"bar:{name}:{inten}",
@@ -52,7 +60,7 @@ def table1_figure(main: Table, baselines: list[Table]) -> Figure:
                     markersize=12,
                     markeredgewidth=2,
                     color="black",
-                    label="letter" if (r == 0 and j == 0) else None,
+                    label=once("letter"),
                 )
     markers = {"los": "o", "random": "v", "sac-robust": "s"}
     for t in baselines:

@@ -75,7 +75,8 @@ def build_policy(cfg: DictConfig, env, seed: int):
             from auv_torchrl.agents import load_policy
         except ImportError as exc:
             raise CheckpointError(
-                "policy=checkpoint needs auv_torchrl.agents.load_policy, which this install lacks") from exc
+                "policy=checkpoint needs auv_torchrl.agents.load_policy, which this install lacks"
+            ) from exc
         return load_policy(cfg.checkpoint, env)
     from auv_torchrl.agents.baselines import make_policy
 

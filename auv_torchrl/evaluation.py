@@ -22,8 +22,15 @@ from auv_torchrl.errors import ConfigError
 
 Z95 = 1.959963984540054  # two-sided 95% normal quantile
 
-PER_AGENT_KEYS = ("success_rate", "ci95", "collisions", "mean_vertical_error", "mean_lateral_error",
-                  "pipe_in_view", "mean_steps")
+PER_AGENT_KEYS = (
+    "success_rate",
+    "ci95",
+    "collisions",
+    "mean_vertical_error",
+    "mean_lateral_error",
+    "pipe_in_view",
+    "mean_steps",
+)
 TOP_KEYS = ("policy", "intensity", "episodes", "per_agent", "mean_success_rate")
 
 
@@ -77,8 +84,9 @@ def _tile(td: TensorDictBase) -> np.ndarray:
     return np.concatenate(list(pix.transpose(0, 2, 3, 1)), axis=1)
 
 
-def run_episode(env, policy, seed: int, record: bool = False, max_steps: int | None = None,
-                frames: list | None = None) -> dict:
+def run_episode(
+    env, policy, seed: int, record: bool = False, max_steps: int | None = None, frames: list | None = None
+) -> dict:
     """Play one episode after env.set_seed(seed); per-agent sums over the steps each agent was running.
 
     record: also return the route and AUV tracks ("example"); frames: a list the camera tiles go to.
@@ -88,12 +96,19 @@ def run_episode(env, policy, seed: int, record: bool = False, max_steps: int | N
     td = env.reset()
     n = td.get(("agents", "alive")).shape[-2]
     stats = {
-        "success": np.zeros(n, bool), "collision": np.zeros(n, bool), "steps": np.zeros(n, int),
-        "abs_vertical": np.zeros(n), "abs_lateral": np.zeros(n), "in_view": np.zeros(n),
+        "success": np.zeros(n, bool),
+        "collision": np.zeros(n, bool),
+        "steps": np.zeros(n, int),
+        "abs_vertical": np.zeros(n),
+        "abs_lateral": np.zeros(n),
+        "in_view": np.zeros(n),
     }
     route = _route_of(env) if record else None
-    tracks = [[p] for p in _np(td, ("agents", "observation", "position")).reshape(n, 3).tolist()] \
-        if record else None
+    tracks = (
+        [[p] for p in _np(td, ("agents", "observation", "position")).reshape(n, 3).tolist()]
+        if record
+        else None
+    )
     if frames is not None:
         frames.append(_tile(td))
     limit = max_steps if max_steps is not None else 10_000
@@ -135,20 +150,29 @@ def summarize(episodes: list[dict]) -> list[dict]:
         lo, hi = wilson_interval(succ, n_ep)
         sums = {k: float(sum(e[k][i] for e in episodes)) for k in ("abs_vertical", "abs_lateral", "in_view")}
         per_step = {k: (v / steps if steps else 0.0) for k, v in sums.items()}
-        out.append({
-            "success_rate": succ / n_ep,
-            "ci95": [round(lo, 4), round(hi, 4)],
-            "collisions": int(sum(bool(e["collision"][i]) for e in episodes)),
-            "mean_vertical_error": round(per_step["abs_vertical"], 4),
-            "mean_lateral_error": round(per_step["abs_lateral"], 4),
-            "pipe_in_view": round(per_step["in_view"], 4),
-            "mean_steps": round(steps / n_ep, 2),
-        })
+        out.append(
+            {
+                "success_rate": succ / n_ep,
+                "ci95": [round(lo, 4), round(hi, 4)],
+                "collisions": int(sum(bool(e["collision"][i]) for e in episodes)),
+                "mean_vertical_error": round(per_step["abs_vertical"], 4),
+                "mean_lateral_error": round(per_step["abs_lateral"], 4),
+                "pipe_in_view": round(per_step["in_view"], 4),
+                "mean_steps": round(steps / n_ep, 2),
+            }
+        )
     return out
 
 
-def evaluate_policy(env, policy, episodes: int, seed: int, record_example: bool = True,
-                    progress=None, frames: list | None = None) -> dict:
+def evaluate_policy(
+    env,
+    policy,
+    episodes: int,
+    seed: int,
+    record_example: bool = True,
+    progress=None,
+    frames: list | None = None,
+) -> dict:
     """Play `episodes` episodes (episode k after env.set_seed(seed + k)) and return the eval dict.
 
     The dict holds "episodes", "seed", "per_agent", "mean_success_rate" and, with record_example,
@@ -159,8 +183,11 @@ def evaluate_policy(env, policy, episodes: int, seed: int, record_example: bool 
         raise ConfigError(f"eval.episodes must be >= 1, got {episodes}")
     played = []
     for k in range(int(episodes)):
-        played.append(run_episode(env, policy, seed + k, record=record_example and k == 0,
-                                  frames=frames if k == 0 else None))
+        played.append(
+            run_episode(
+                env, policy, seed + k, record=record_example and k == 0, frames=frames if k == 0 else None
+            )
+        )
         if progress is not None:
             progress(k + 1)
     per_agent = summarize(played)
@@ -227,12 +254,18 @@ def write_json(result: dict, path: str | os.PathLike) -> Path:
 
 def format_table(result: dict) -> str:
     """A short per-agent table for the terminal."""
-    head = (f"policy={result.get('policy')} intensity={result.get('intensity')} "
-            f"episodes={result['episodes']} mean_success={result['mean_success_rate']:.3f}")
-    rows = [f"{'agent':>5} {'success':>7} {'ci95':>15} {'coll':>4} {'|vert|':>6} {'|lat|':>6} "
-            f"{'view':>5} {'steps':>6}"]
+    head = (
+        f"policy={result.get('policy')} intensity={result.get('intensity')} "
+        f"episodes={result['episodes']} mean_success={result['mean_success_rate']:.3f}"
+    )
+    rows = [
+        f"{'agent':>5} {'success':>7} {'ci95':>15} {'coll':>4} {'|vert|':>6} {'|lat|':>6} "
+        f"{'view':>5} {'steps':>6}"
+    ]
     for i, a in enumerate(result["per_agent"]):
-        rows.append(f"{i:>5} {a['success_rate']:>7.3f} [{a['ci95'][0]:.3f}, {a['ci95'][1]:.3f}] "
-                    f"{a['collisions']:>4} {a['mean_vertical_error']:>6.2f} {a['mean_lateral_error']:>6.2f} "
-                    f"{a['pipe_in_view']:>5.2f} {a['mean_steps']:>6.1f}")
+        rows.append(
+            f"{i:>5} {a['success_rate']:>7.3f} [{a['ci95'][0]:.3f}, {a['ci95'][1]:.3f}] "
+            f"{a['collisions']:>4} {a['mean_vertical_error']:>6.2f} {a['mean_lateral_error']:>6.2f} "
+            f"{a['pipe_in_view']:>5.2f} {a['mean_steps']:>6.1f}"
+        )
     return "\n".join([head, *rows])

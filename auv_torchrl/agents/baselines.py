@@ -30,8 +30,11 @@ def _action_dtype(env) -> torch.dtype:
 
 def _one_hot(index: np.ndarray, dtype: torch.dtype, device) -> torch.Tensor:
     out = torch.zeros((*index.shape, N_ACTIONS), dtype=dtype, device=device)
-    out.scatter_(-1, torch.as_tensor(index, device=device).long().unsqueeze(-1),
-                 torch.ones((*index.shape, 1), dtype=dtype, device=device))
+    out.scatter_(
+        -1,
+        torch.as_tensor(index, device=device).long().unsqueeze(-1),
+        torch.ones((*index.shape, 1), dtype=dtype, device=device),
+    )
     return out
 
 
@@ -73,15 +76,32 @@ class LOSPolicy(TensorDictModuleBase):
     ("is_init") if the env has an InitTracker, and where an AUV's position jumps (a new episode).
     """
 
-    def __init__(self, cruise_speed: float = 2.0, sway_speed: float = 1.5, heave_speed: float = 1.0,
-                 linear_damping=(20.0, 60.0, 60.0), quadratic_damping=(8.0, 200.0, 200.0),
-                 control_dt: float = 0.5, lookahead: float = 3.0, sigma: float = 0.3,
-                 kp_v: float = 0.8, ki_v: float = 0.05, kd_v: float = 0.4, y_int_max: float = 3.0,
-                 jump: float = 4.0, dtype: torch.dtype = torch.int64):
+    def __init__(
+        self,
+        cruise_speed: float = 2.0,
+        sway_speed: float = 1.5,
+        heave_speed: float = 1.0,
+        linear_damping=(20.0, 60.0, 60.0),
+        quadratic_damping=(8.0, 200.0, 200.0),
+        control_dt: float = 0.5,
+        lookahead: float = 3.0,
+        sigma: float = 0.3,
+        kp_v: float = 0.8,
+        ki_v: float = 0.05,
+        kd_v: float = 0.4,
+        y_int_max: float = 3.0,
+        jump: float = 4.0,
+        dtype: torch.dtype = torch.int64,
+    ):
         super().__init__()
-        self.in_keys = [("agents", "info", "lateral_error"), ("agents", "info", "vertical_error"),
-                        ("agents", "info", "path_heading"), ("agents", "observation", "pose"),
-                        ("agents", "observation", "current"), POSITION_KEY]
+        self.in_keys = [
+            ("agents", "info", "lateral_error"),
+            ("agents", "info", "vertical_error"),
+            ("agents", "info", "path_heading"),
+            ("agents", "observation", "pose"),
+            ("agents", "observation", "current"),
+            POSITION_KEY,
+        ]
         self.out_keys = [ACTION_KEY]
         self.speeds = np.array([cruise_speed, sway_speed, heave_speed], dtype=float)
         self.lin = np.asarray(linear_damping, dtype=float)
@@ -98,8 +118,13 @@ class LOSPolicy(TensorDictModuleBase):
         self._state = None  # dict of arrays [M]: y_int, v_int, prev_ev, residual [M, 3], last_pos [M, 3]
 
     def _fresh(self, m: int) -> dict:
-        return {"y_int": np.zeros(m), "v_int": np.zeros(m), "prev_ev": np.full(m, np.nan),
-                "residual": np.zeros((m, 3)), "last_pos": np.full((m, 3), np.nan)}
+        return {
+            "y_int": np.zeros(m),
+            "v_int": np.zeros(m),
+            "prev_ev": np.full(m, np.nan),
+            "residual": np.zeros((m, 3)),
+            "last_pos": np.full((m, 3), np.nan),
+        }
 
     def _reset_rows(self, st: dict, rows: np.ndarray) -> None:
         st["y_int"][rows] = 0.0
@@ -143,8 +168,9 @@ class LOSPolicy(TensorDictModuleBase):
         d_ev = np.where(np.isnan(st["prev_ev"]), 0.0, (ev - st["prev_ev"]) / dt)
         st["v_int"] = np.clip(st["v_int"] + ev * dt, -5.0, 5.0)
         st["prev_ev"] = ev.copy()
-        vz = np.clip(-(self.kp_v * ev + self.ki_v * st["v_int"] + self.kd_v * d_ev),
-                     -self.speeds[2], self.speeds[2])
+        vz = np.clip(
+            -(self.kp_v * ev + self.ki_v * st["v_int"] + self.kd_v * d_ev), -self.speeds[2], self.speeds[2]
+        )
 
         # water-relative velocity for each candidate ground speed U, in the body frame, per-axis scaled
         c, s = np.cos(yaw), np.sin(yaw)
@@ -183,10 +209,14 @@ def _env_params(env) -> dict:
     if cfg is None:
         return {}
     try:
-        return {"cruise_speed": float(cfg.auv.cruise_speed), "sway_speed": float(cfg.auv.sway_speed),
-                "heave_speed": float(cfg.auv.heave_speed), "control_dt": float(cfg.control_dt),
-                "linear_damping": list(cfg.auv.linear_damping),
-                "quadratic_damping": list(cfg.auv.quadratic_damping)}
+        return {
+            "cruise_speed": float(cfg.auv.cruise_speed),
+            "sway_speed": float(cfg.auv.sway_speed),
+            "heave_speed": float(cfg.auv.heave_speed),
+            "control_dt": float(cfg.control_dt),
+            "linear_damping": list(cfg.auv.linear_damping),
+            "quadratic_damping": list(cfg.auv.quadratic_damping),
+        }
     except (AttributeError, KeyError):
         return {}
 

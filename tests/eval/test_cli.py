@@ -26,11 +26,14 @@ def _auv_eval(args, cwd, script=False):
     return subprocess.run([*cmd, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["eval.episodes=0"], "eval.episodes"),
-    (["policy=checkpoint", "checkpoint=does/not/exist.pt"], "does/not/exist.pt"),
-    (["eval.episodez=3"], "episodez"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["eval.episodes=0"], "eval.episodes"),
+        (["policy=checkpoint", "checkpoint=does/not/exist.pt"], "does/not/exist.pt"),
+        (["eval.episodez=3"], "episodez"),
+    ],
+)
 def test_bad_settings_exit_2_with_one_message_and_no_file(tmp_path, args, needle):
     out = tmp_path / "eval.json"
     proc = _auv_eval([*args, f"eval.output={out}"], tmp_path)
@@ -41,12 +44,15 @@ def test_bad_settings_exit_2_with_one_message_and_no_file(tmp_path, args, needle
     assert not list(tmp_path.rglob("*.json"))
 
 
-@pytest.mark.parametrize("args,error,needle", [
-    (["policy=foo"], ConfigError, "unknown policy 'foo'"),
-    (["policy=checkpoint"], ConfigError, "checkpoint=PATH"),
-    (["current.intensity=-0.5"], ConfigError, "intensity"),  # the env's own check, before any episode
-    (["env.n_agents=0"], ConfigError, "n_agents"),
-])
+@pytest.mark.parametrize(
+    "args,error,needle",
+    [
+        (["policy=foo"], ConfigError, "unknown policy 'foo'"),
+        (["policy=checkpoint"], ConfigError, "checkpoint=PATH"),
+        (["current.intensity=-0.5"], ConfigError, "intensity"),  # the env's own check, before any episode
+        (["env.n_agents=0"], ConfigError, "n_agents"),
+    ],
+)
 def test_bad_settings_are_named_before_simulating(tmp_path, args, error, needle):
     out = tmp_path / "eval.json"
     cfg = compose([*args, f"eval.output={out}"], config_name="evaluate")
@@ -65,8 +71,18 @@ def test_wrong_type_is_one_message_exit_2(capsys):
 
 def test_auv_eval_end_to_end_writes_contract_json(tmp_path):
     out = tmp_path / "res" / "los.json"
-    proc = _auv_eval(["policy=los", "eval.episodes=2", "seed=3", f"eval.output={out}",
-                      f"hydra.run.dir={tmp_path / 'run'}", *TINY], tmp_path, script=True)
+    proc = _auv_eval(
+        [
+            "policy=los",
+            "eval.episodes=2",
+            "seed=3",
+            f"eval.output={out}",
+            f"hydra.run.dir={tmp_path / 'run'}",
+            *TINY,
+        ],
+        tmp_path,
+        script=True,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     result = json.loads(out.read_text())
     check_result(result)
@@ -93,8 +109,10 @@ def _saved_policy(path, image_size=16):
 
 def test_checkpoint_policy_in_process(tmp_path):
     ckpt = _saved_policy(tmp_path / "run" / "policy.pt")
-    cfg = compose(["policy=checkpoint", "eval.episodes=1", f"eval.output={tmp_path / 'c.json'}", *TINY],
-                  config_name="evaluate")
+    cfg = compose(
+        ["policy=checkpoint", "eval.episodes=1", f"eval.output={tmp_path / 'c.json'}", *TINY],
+        config_name="evaluate",
+    )
     cfg.checkpoint = str(ckpt)
     result = run(cfg)
     check_result(result)
@@ -110,7 +128,17 @@ def test_checkpoint_path_on_the_command_line(tmp_path):
     """`checkpoint=PATH` although conf/checkpoint/ is also a config group (training's)."""
     ckpt = _saved_policy(tmp_path / "run" / "policy.pt")
     out = tmp_path / "ck.json"
-    proc = _auv_eval(["policy=checkpoint", f"checkpoint={ckpt}", "eval.episodes=1", f"eval.output={out}",
-                      f"hydra.run.dir={tmp_path / 'h'}", *TINY], tmp_path, script=True)
+    proc = _auv_eval(
+        [
+            "policy=checkpoint",
+            f"checkpoint={ckpt}",
+            "eval.episodes=1",
+            f"eval.output={out}",
+            f"hydra.run.dir={tmp_path / 'h'}",
+            *TINY,
+        ],
+        tmp_path,
+        script=True,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert json.loads(out.read_text())["config"]["checkpoint"] == str(ckpt)

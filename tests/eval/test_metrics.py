@@ -9,14 +9,17 @@ import pytest
 from auv_torchrl.evaluation import check_result, summarize, wilson_interval, write_json
 
 
-@pytest.mark.parametrize("k,n,lo,hi", [
-    # z = 1.959964; 0/n upper bound is z^2 / (n + z^2); others from the closed form
-    (0, 10, 0.0, 0.2775327998628893),
-    (10, 10, 0.7224672001371107, 1.0),
-    (5, 10, 0.236593090512564, 0.7634069094874361),
-    (1, 10, 0.017876213095072896, 0.4041500267952385),
-    (142, 150, 0.8982961216180454, 0.9727304600798061),
-])
+@pytest.mark.parametrize(
+    "k,n,lo,hi",
+    [
+        # z = 1.959964; 0/n upper bound is z^2 / (n + z^2); others from the closed form
+        (0, 10, 0.0, 0.2775327998628893),
+        (10, 10, 0.7224672001371107, 1.0),
+        (5, 10, 0.236593090512564, 0.7634069094874361),
+        (1, 10, 0.017876213095072896, 0.4041500267952385),
+        (142, 150, 0.8982961216180454, 0.9727304600798061),
+    ],
+)
 def test_wilson_known_values(k, n, lo, hi):
     got = wilson_interval(k, n)
     assert got == pytest.approx((lo, hi), abs=1e-12)
@@ -39,14 +42,21 @@ def test_wilson_rejects_impossible_counts():
 
 
 def _episode(success, collision, steps, vert, lat, view):
-    return {"success": np.array(success), "collision": np.array(collision), "steps": np.array(steps),
-            "abs_vertical": np.array(vert, float), "abs_lateral": np.array(lat, float),
-            "in_view": np.array(view, float)}
+    return {
+        "success": np.array(success),
+        "collision": np.array(collision),
+        "steps": np.array(steps),
+        "abs_vertical": np.array(vert, float),
+        "abs_lateral": np.array(lat, float),
+        "in_view": np.array(view, float),
+    }
 
 
 def test_summarize_pools_steps_per_agent():
-    eps = [_episode([True, False], [False, True], [10, 4], [5.0, 4.0], [2.0, 8.0], [10, 0]),
-           _episode([True, True], [False, False], [30, 6], [3.0, 1.0], [6.0, 2.0], [20, 5])]
+    eps = [
+        _episode([True, False], [False, True], [10, 4], [5.0, 4.0], [2.0, 8.0], [10, 0]),
+        _episode([True, True], [False, False], [30, 6], [3.0, 1.0], [6.0, 2.0], [20, 5]),
+    ]
     a0, a1 = summarize(eps)
     assert a0["success_rate"] == 1.0 and a1["success_rate"] == 0.5
     assert a0["collisions"] == 0 and a1["collisions"] == 1
@@ -57,10 +67,16 @@ def test_summarize_pools_steps_per_agent():
 
 
 def _result():
-    agent = {"success_rate": 0.5, "ci95": [0.1, 0.9], "collisions": 0, "mean_vertical_error": 0.1,
-             "mean_lateral_error": 0.2, "pipe_in_view": 1.0, "mean_steps": 3.0}
-    return {"policy": "los", "intensity": 0.25, "episodes": 2, "per_agent": [agent],
-            "mean_success_rate": 0.5}
+    agent = {
+        "success_rate": 0.5,
+        "ci95": [0.1, 0.9],
+        "collisions": 0,
+        "mean_vertical_error": 0.1,
+        "mean_lateral_error": 0.2,
+        "pipe_in_view": 1.0,
+        "mean_steps": 3.0,
+    }
+    return {"policy": "los", "intensity": 0.25, "episodes": 2, "per_agent": [agent], "mean_success_rate": 0.5}
 
 
 def test_check_result_names_what_is_wrong():

@@ -83,8 +83,9 @@ def test_los_runs_in_collector_worker_processes():
     from torchrl.collectors import MultiSyncCollector
 
     factory = functools.partial(make_env, TINY)
-    collector = MultiSyncCollector([factory], policy_factory=make_los_policy, frames_per_batch=60,
-                                   total_frames=120)
+    collector = MultiSyncCollector(
+        [factory], policy_factory=make_los_policy, frames_per_batch=60, total_frames=120
+    )
     try:
         batches = list(collector)
     finally:

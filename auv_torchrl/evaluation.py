@@ -62,20 +62,21 @@ def _np(td: TensorDictBase, key) -> np.ndarray:
 
 def _route_of(env) -> list | None:
     """The current episode's route as [[x, y, z], ...] every ~1 m, z = pipe top, if the env exposes it."""
-    for obj in (env, getattr(env, "base_env", None)):
-        route = getattr(obj, "route", None) if obj is not None else None
-        if route is None:
-            continue
-        pts = np.asarray(getattr(route, "points", route), dtype=float)
-        if pts.ndim != 2 or pts.shape[0] < 2:
-            return None
-        if pts.shape[1] == 2:
-            task = getattr(obj, "task", None)
-            top = float(getattr(task, "pipe_top", 0.0))
-            pts = np.column_stack([pts, np.full(len(pts), top)])
-        keep = np.unique(np.r_[np.arange(0, len(pts), 2), len(pts) - 1])
-        return pts[keep, :3].round(3).tolist()
-    return None
+    from torchrl.envs import TransformedEnv
+
+    while isinstance(env, TransformedEnv):
+        env = env.base_env
+    route = getattr(type(env), "route", None) and env.route  # AUVPipelineEnv.route (privileged)
+    if route is None:
+        return None
+    pts = np.asarray(getattr(route, "points", route), dtype=float)
+    if pts.ndim != 2 or pts.shape[0] < 2:
+        return None
+    if pts.shape[1] == 2:
+        top = float(getattr(getattr(env, "task", None), "pipe_top", 0.0))
+        pts = np.column_stack([pts, np.full(len(pts), top)])
+    keep = np.unique(np.r_[np.arange(0, len(pts), 2), len(pts) - 1])
+    return pts[keep, :3].round(3).tolist()
 
 
 def _tile(td: TensorDictBase) -> np.ndarray:

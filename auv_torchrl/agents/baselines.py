@@ -199,14 +199,19 @@ class LOSPolicy(TensorDictModuleBase):
         return td
 
 
+def unwrap_env(env):
+    """The innermost env under TransformedEnv wrappers (batched envs are returned as they are)."""
+    from torchrl.envs import TransformedEnv
+
+    while isinstance(env, TransformedEnv):
+        env = env.base_env
+    return env
+
+
 def _env_params(env) -> dict:
     """Speeds, damping and control step from the env's config (AUVPipelineEnv.env_cfg), else defaults."""
-    cfg = None
-    for obj in (env, getattr(env, "base_env", None)):
-        cfg = getattr(obj, "env_cfg", None) if obj is not None else None
-        if cfg is not None:
-            break
-    if cfg is None:
+    cfg = vars(unwrap_env(env)).get("env_cfg") if env is not None else None
+    if cfg is None:  # e.g. a batched ParallelEnv / SerialEnv: the sim's default speeds and damping
         return {}
     try:
         return {

@@ -102,3 +102,18 @@ def test_evaluation_is_reproducible_and_seed_dependent(env):
     c = evaluate_policy(env, make_policy("los", env), 1, seed=43)
     assert a == b
     assert a["episode_example"]["route"] != c["episode_example"]["route"]
+
+
+def test_baselines_in_a_batched_env():
+    from torchrl.envs import SerialEnv
+
+    env = SerialEnv(2, functools.partial(make_env, TINY))
+    try:
+        for name in ("los", "random"):
+            ro = env.rollout(45, make_policy(name, env, seed=0), break_when_any_done=False)
+            act = ro.get(("agents", "action"))
+            assert act.shape == (2, 45, 3, 6) and act.sum(-1).eq(1).all()
+            if name == "los":  # 30 m routes: every AUV of both envs reaches its target within 45 steps
+                assert ro.get(("next", "agents", "info", "success")).any(1).all()
+    finally:
+        env.close()

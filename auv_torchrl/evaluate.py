@@ -69,6 +69,36 @@ def build_env(cfg: DictConfig):
     return make_env(config_overrides(cfg))
 
 
+# env keys a policy's network shape depends on: taken from policy.pt unless given on the command line
+CHECKPOINT_ENV_KEYS = ("camera.size", "n_agents", "offsets")
+
+
+def adopt_checkpoint_env(cfg: DictConfig, explicit: list[str]) -> list[str]:
+    """Set the env keys the checkpoint's network was built for (camera size, AUVs), unless overridden.
+
+    Returns the keys adopted. Everything else (thresholds, reward, current) stays the evaluation's own.
+    """
+    from auv_torchrl.agents.policy_io import read_policy_file
+
+    payload = read_policy_file(cfg.checkpoint)
+    spec = payload.get("spec") or {}
+    trained = dict((payload.get("meta") or {}).get("env") or {})
+    trained.setdefault("camera", {})["size"] = spec.get("image_size")
+    trained["n_agents"] = spec.get("n_agents", trained.get("n_agents"))
+    if len(trained.get("offsets") or []) != trained["n_agents"]:
+        trained.pop("offsets", None)
+    given = {o.split("=", 1)[0].lstrip("+~") for o in explicit}
+    adopted = []
+    for key in CHECKPOINT_ENV_KEYS:
+        value = OmegaConf.select(OmegaConf.create(trained), key)
+        if value is None or f"env.{key}" in given:
+            continue
+        if OmegaConf.select(cfg.env, key) != value:
+            OmegaConf.update(cfg.env, key, value, merge=False)
+            adopted.append(f"env.{key}={value}")
+    return adopted
+
+
 def build_policy(cfg: DictConfig, env, seed: int):
     if cfg.policy == "checkpoint":
         try:
@@ -83,9 +113,17 @@ def build_policy(cfg: DictConfig, env, seed: int):
     return make_policy(cfg.policy, env, seed=seed)
 
 
-def run(cfg: DictConfig, run_dir: str | None = None) -> dict:
-    """Evaluate as configured; returns the eval dict and writes it (eval.output, run_dir/eval.json)."""
+def run(cfg: DictConfig, run_dir: str | None = None, explicit: list[str] | None = None) -> dict:
+    """Evaluate as configured; returns the eval dict and writes it (eval.output, run_dir/eval.json).
+
+    `explicit`: the command-line overrides; with policy=checkpoint, env keys not among them that the
+    network's shape depends on are taken from policy.pt (see adopt_checkpoint_env).
+    """
     check_config(cfg)  # before the heavy imports: a bad setting answers in ~1 s
+    if cfg.policy == "checkpoint":
+        adopted = adopt_checkpoint_env(cfg, explicit or [])
+        if adopted:
+            print(f"auv-eval: from the checkpoint: {' '.join(adopted)}", flush=True)
     from auv_torchrl.evaluation import evaluate_policy, format_table, write_gif, write_json
 
     seed = int(cfg.seed) + int(cfg.eval.seed_offset)
@@ -131,7 +169,7 @@ def _app(cfg: DictConfig) -> None:
     if _CHECKPOINT_ARG:
         cfg.checkpoint = _CHECKPOINT_ARG[-1]
     try:
-        run(cfg, HydraConfig.get().runtime.output_dir)
+        run(cfg, HydraConfig.get().runtime.output_dir, explicit=list(HydraConfig.get().overrides.task))
     except AUVTorchRLError as exc:
         print(f"auv-eval: error: {exc}", file=sys.stderr)
         sys.exit(2)

@@ -142,3 +142,20 @@ def test_checkpoint_path_on_the_command_line(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert json.loads(out.read_text())["config"]["checkpoint"] == str(ckpt)
+
+
+def test_checkpoint_env_shape_comes_from_the_checkpoint(tmp_path):
+    """A 16 px policy evaluates with the 64 px evaluation default unless the camera size is given."""
+    ckpt = _saved_policy(tmp_path / "run" / "policy.pt", image_size=16)
+    rest = [t for t in TINY if not t.startswith("env.camera.size")]
+    cfg = compose(["policy=checkpoint", "eval.episodes=1", *rest], config_name="evaluate")
+    cfg.checkpoint = str(ckpt)
+    assert cfg.env.camera.size == 64
+    result = run(cfg, explicit=rest)
+    assert result["config"]["env"]["camera"]["size"] == 16
+    cfg = compose(
+        ["policy=checkpoint", "eval.episodes=1", "env.camera.size=32", *rest], config_name="evaluate"
+    )
+    cfg.checkpoint = str(ckpt)
+    with pytest.raises(CheckpointError, match="camera.size=16"):  # an explicit size is kept, and named
+        run(cfg, explicit=["env.camera.size=32", *rest])

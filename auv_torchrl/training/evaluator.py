@@ -59,15 +59,29 @@ def summarize_batch(batch: TensorDictBase, seed: int) -> dict:
     }
 
 
+def episode_tiles(traj: TensorDictBase, zoom: int = 4) -> np.ndarray:
+    """One trajectory's AUV camera images side by side: [T, zoom*H, zoom*N*W, 3] uint8."""
+    pix = traj.get(("agents", "observation", "pixels")).numpy()  # [T, N, 3, H, W]
+    tiles = pix.transpose(0, 3, 1, 4, 2)  # [T, H, N, W, 3]
+    t, h, n, w, c = tiles.shape
+    tiles = tiles.reshape(t, h, n * w, c)
+    return tiles.repeat(zoom, axis=1).repeat(zoom, axis=2)
+
+
 class _Summary:
     """metrics_fn of the Evaluator: keeps the full per-AUV summary of the last round (read by TrainEvaluator)."""
 
-    def __init__(self, seed: int):
+    def __init__(self, seed: int, video: bool = False):
         self.seed = seed
+        self.video = video
         self.last: dict | None = None
+        self.last_tiles: np.ndarray | None = None
 
     def __call__(self, batch: TensorDictBase) -> dict:
         self.last = summarize_batch(batch, self.seed)
+        if self.video:
+            trajs = split_episodes(batch)
+            self.last_tiles = episode_tiles(trajs[0]) if trajs else None
         out = {"mean_success_rate": self.last["mean_success_rate"]}
         for i, a in enumerate(self.last["per_agent"]):
             out[f"auv{i + 1}/success_rate"] = a["success_rate"]
@@ -90,9 +104,10 @@ class TrainEvaluator:
         max_steps: int,
         out_dir: Path,
         intensity: dict,
+        video: bool = False,
     ):
         self.out_dir = Path(out_dir)
-        self.summary = _Summary(seed)
+        self.summary = _Summary(seed, video=video)
         self.intensity = intensity
         self.evaluator = Evaluator(
             partial(eval_env_factory, cfg_container, seed, episodes),
@@ -133,6 +148,9 @@ class TrainEvaluator:
         frames = int(res.get("eval/step", self._frames_pending or 0))
         out = {"policy": "checkpoint", **self.intensity, **self.summary.last, "frames": frames}
         evaluation.write_json(out, self.out_dir / f"step_{frames}.json")
+        if self.summary.last_tiles is not None:  # episode 0 through the AUVs' cameras, beside the JSON
+            gif = evaluation.write_gif(list(self.summary.last_tiles), self.out_dir / f"step_{frames}.gif")
+            out = {**out, "video": str(gif)}
         return out
 
     def shutdown(self) -> None:

@@ -90,3 +90,19 @@ def log_eval_table(logger, res: dict) -> None:
     logger.experiment.log(
         {"eval/per_auv": wandb.Table(columns=cols, data=rows), "eval/frames": res["frames"]}
     )
+
+
+def log_eval_video(logger, res: dict) -> None:
+    """wandb only: episode 0 of the round through the AUVs' cameras (the GIF beside step_<frames>.json).
+
+    Logged from the file, so no video encoder (moviepy) is needed.
+    """
+    from torchrl.record.loggers.wandb import WandbLogger
+
+    if not isinstance(logger, WandbLogger) or not res.get("video"):
+        return
+    import wandb
+
+    logger.experiment.log(
+        {"eval/video": wandb.Video(res["video"], format="gif"), "eval/frames": res["frames"]}
+    )

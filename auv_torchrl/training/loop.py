@@ -22,7 +22,7 @@ from auv_torchrl.agents.policy_io import save_policy
 from auv_torchrl.agents.sac import NetSpec, SACAgents
 from auv_torchrl.errors import CheckpointError, WorkerError
 from auv_torchrl.training.factories import build_env, env_factory, policy_factory
-from auv_torchrl.training.logging import log_eval_table, make_logger, restore_wandb_mode
+from auv_torchrl.training.logging import log_eval_table, log_eval_video, make_logger, restore_wandb_mode
 from auv_torchrl.training.replay import CompactReplay
 from auv_torchrl.training.validate import check_config
 
@@ -191,6 +191,7 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
             max_steps=int(cfg.env.max_steps),
             out_dir=run_dir / "eval",
             intensity=intensity,
+            video=bool(cfg.eval.video) or cfg.logger.backend == "wandb",
         )
     collector = None
     total = int(cfg.collector.total_frames)
@@ -335,6 +336,7 @@ def _log_eval(logger, res: dict) -> None:
         ):
             logger.log_scalar(f"eval/auv{i + 1}/{k}", a[k], step=step)
     log_eval_table(logger, res)
+    log_eval_video(logger, res)
 
 
 def resolve_resume(path: str | Path) -> Path:

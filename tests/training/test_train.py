@@ -17,7 +17,7 @@ from auv_torchrl.errors import CheckpointError, ConfigError
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
     run_dir = tmp_path_factory.mktemp("tiny") / "run"
-    proc = run_train(TINY, run_dir)
+    proc = run_train([*TINY, "eval.video=true"], run_dir)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return run_dir, proc
 
@@ -40,6 +40,20 @@ def test_tiny_run_leaves_policy_metrics_eval_and_checkpoints(tiny_run):
     assert summary["frames"] == 400 and summary["updates"] > 0
     assert list((run_dir / "logs").rglob("*.csv")), "csv logger wrote nothing"
     assert "final success" in proc.stdout
+
+
+def test_eval_rounds_leave_a_camera_video(tiny_run):
+    """eval.video: episode 0 of each round through the three 16 px cameras, 4x zoom, side by side."""
+    import imageio.v3 as iio
+
+    run_dir, _ = tiny_run
+    res = json.loads((run_dir / "eval" / "step_400.json").read_text())
+    frames = iio.imread(run_dir / "eval" / "step_400.gif", index=None)
+    # the first episode's observations: one frame per step the episode lasted (the longest AUV), up to max_steps
+    assert frames.shape[1:3] == (64, 3 * 64)
+    assert 1 <= frames.shape[0] <= 40
+    assert frames.shape[0] >= max(1, round(min(a["mean_steps"] for a in res["per_agent"])) // 2)
+    assert frames.std() > 1.0, "the cameras show nothing"
 
 
 def test_training_eval_equals_auv_eval_metrics(tiny_run):
@@ -188,6 +202,23 @@ def test_wandb_mode_does_not_leak_past_the_job(tmp_path, monkeypatch):
         restore_wandb_mode(saved)
     assert "WANDB_MODE" not in os.environ
     assert list(tmp_path.rglob("*.wandb")), "no offline wandb run written"
+
+
+def test_wandb_gets_the_eval_video(tmp_path, monkeypatch):
+    import numpy as np
+
+    from auv_torchrl.evaluation import write_gif
+    from auv_torchrl.training.logging import log_eval_video, make_logger, restore_wandb_mode
+
+    monkeypatch.delenv("WANDB_MODE", raising=False)
+    gif = write_gif([np.full((8, 24, 3), v, np.uint8) for v in (0, 120, 240)], tmp_path / "step_1.gif")
+    logger, saved = make_logger(compose_tiny(["logger=wandb"]), tmp_path, {"seed": 0})
+    try:
+        log_eval_video(logger, {"frames": 1, "video": str(gif)})
+    finally:
+        logger.shutdown()
+        restore_wandb_mode(saved)
+    assert list(tmp_path.rglob("media/videos/eval/video_*.gif")), "the video did not reach the wandb run"
 
 
 def _progress(run_dir: Path) -> dict:

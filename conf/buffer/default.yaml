@@ -2,5 +2,5 @@ defaults:
   - base_buffer
   - _self_
 
-size: 90000  # the whole default run fits: nothing is overwritten
+size: 140000  # the whole default run fits: nothing is overwritten
 compact: true

@@ -3,6 +3,6 @@ defaults:
   - _self_
 
 # sized for `make train` on 2 CPU cores in <= 60 min (docs/TRAINING.md has the measurement)
-total_frames: 90000
+total_frames: 140000
 frames_per_batch: 200
 num_workers: 2

@@ -102,3 +102,21 @@ def compose(overrides: list[str] | tuple[str, ...] = (), config_name: str = "con
         return hydra_compose(config_name=config_name, overrides=list(overrides))
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         return hydra_compose(config_name=config_name, overrides=list(overrides))
+
+
+def precheck_overrides(argv: list[str], config_name: str, prog: str) -> None:
+    """Compose a CLI's plain overrides before Hydra runs: a typo or wrong type exits 2 with one line."""
+    import sys
+
+    if any(a.startswith("-") for a in argv):
+        return  # Hydra flags (--help, --cfg, -m, ...): Hydra handles those itself
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    overrides = [a for a in argv if not a.startswith(("hydra.", "hydra/", "+hydra", "~hydra"))]
+    try:
+        compose(overrides, config_name=config_name)
+    except (HydraException, OmegaConfBaseException, ValueError) as exc:
+        cause = f" ({exc.__cause__})" if exc.__cause__ is not None else ""
+        print(f"{prog}: error: {exc}{cause}", file=sys.stderr)
+        sys.exit(2)

@@ -176,21 +176,9 @@ def _app(cfg: DictConfig) -> None:
 
 
 def _precheck(argv: list[str]) -> None:
-    """Compose the plain overrides first, so a typo or wrong type exits 2 with Hydra's one-line message."""
-    if any(a.startswith("-") for a in argv):
-        return  # Hydra flags (--help, --cfg, -m, ...): Hydra handles those itself
-    from hydra.errors import HydraException
-    from omegaconf.errors import OmegaConfBaseException
+    from auv_torchrl.config import precheck_overrides
 
-    from auv_torchrl.config import compose
-
-    overrides = [a for a in argv if not a.startswith(("hydra.", "hydra/", "+hydra", "~hydra"))]
-    try:
-        compose(overrides, config_name="evaluate")
-    except (HydraException, OmegaConfBaseException, ValueError) as exc:
-        cause = f" ({exc.__cause__})" if exc.__cause__ is not None else ""
-        print(f"auv-eval: error: {exc}{cause}", file=sys.stderr)
-        sys.exit(2)
+    precheck_overrides(argv, "evaluate", "auv-eval")
 
 
 def _take_checkpoint_arg(argv: list[str]) -> list[str]:

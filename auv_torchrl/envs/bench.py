@@ -21,7 +21,7 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 def bench_env(
     steps: int = 1000,
     overrides=("current=uniform", "current.intensity=0.5", "env.camera.size=64"),
-    rounds: int = 10,
+    rounds: int = 20,
     seed: int = 0,
 ) -> dict:
     import numpy as np
@@ -56,9 +56,7 @@ def bench_env(
     raw.reset()
     for k in range(min(20, steps)):  # warm-up: first renders compile shaders
         raw.step(acts[k])
-    for r in range(rounds):
-        # both loops replay the same episode (seed + r) with the same actions: identical states and renders
-        block = range(r * per, min((r + 1) * per, steps))
+    def run_raw(r, block):
         raw._random_state = np.random.RandomState(seed + r)
         raw.reset()
         t0 = time.perf_counter()
@@ -66,9 +64,9 @@ def bench_env(
             ts = raw.step(acts[k])
             if ts.last():
                 raw.reset()
-        dt_raw = time.perf_counter() - t0
-        t_raw += dt_raw
-        n_raw += len(block)
+        return time.perf_counter() - t0
+
+    def run_rl(r, block):
         env.set_seed(seed + r)
         td = env.reset()
         raw.step, raw.reset = timed(raw_step), timed(raw_reset)
@@ -76,8 +74,22 @@ def bench_env(
         for k in block:
             td.set(("agents", "action"), onehot[k])
             _, td = env.step_and_maybe_reset(td)
-        dt_rl = time.perf_counter() - t0
+        dt = time.perf_counter() - t0
         raw.step, raw.reset = raw_step, raw_reset
+        return dt
+
+    for r in range(rounds):
+        # both loops replay the same episode (seed + r) with the same actions: identical states and renders;
+        # the order alternates (raw first in even rounds) so that a drift in machine speed hits both alike
+        block = range(r * per, min((r + 1) * per, steps))
+        if r % 2 == 0:
+            dt_raw = run_raw(r, block)
+            dt_rl = run_rl(r, block)
+        else:
+            dt_rl = run_rl(r, block)
+            dt_raw = run_raw(r, block)
+        t_raw += dt_raw
+        n_raw += len(block)
         t_rl += dt_rl
         n_rl += len(block)
         ratios.append(dt_rl / dt_raw - 1.0)

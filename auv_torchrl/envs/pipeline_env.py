@@ -16,9 +16,9 @@ INFO_FLOAT = ("vertical_error", "lateral_error", "progress", "path_heading", "di
 INFO_BOOL = ("success", "collision", "lost", "pipe_in_view")
 INFO_KEYS = INFO_BOOL + INFO_FLOAT
 
-# The wrapper builds 4 TensorDicts per step from tensors it made itself with the right shapes: skip the
-# per-leaf validation of the public constructor (a quarter of the wrapper's cost) when tensordict has it.
-_new_td = getattr(TensorDict, "_new_unsafe", None) or TensorDict
+# The wrapper builds 4 TensorDicts per step from tensors it made itself with the right shapes and device: skip
+# the per-leaf validation of the public constructor (tensordict is pinned, so the private fast path is there).
+_new_td = TensorDict._new_unsafe
 
 
 class AUVPipelineEnv(EnvBase):
@@ -83,6 +83,7 @@ class AUVPipelineEnv(EnvBase):
         )
         self._ts = None
         self._bs_agents, self._bs_root = torch.Size([n]), torch.Size([])
+        self._all_alive, self._zeros = np.ones(n, bool), np.zeros(n)
 
     # ---- EnvBase ---------------------------------------------------------------------------------
     def _set_seed(self, seed: int | None):
@@ -100,53 +101,51 @@ class AUVPipelineEnv(EnvBase):
         return self._pack(self._ts, reset=False)
 
     def _pack(self, ts, reset: bool) -> TensorDict:
-        """One numpy block per dtype, then zero-copy tensor views (fewer conversions: the wrapper's cost)."""
-        n = self.n_agents
+        """One numpy block per dtype, then zero-copy tensor views: each numpy or tensordict call here costs
+        about a microsecond hot and several cold (after a render), so the wrapper makes as few as it can."""
+        n, dev = self.n_agents, self.device
         st = self.task._status
         o = ts.observation
         term, trunc = st["terminated"], st["truncated"]
         done = term | trunc
-        alive = np.ones(n, bool) if reset else ~done
-        flags = torch.from_numpy(
-            np.stack([alive, done, term, trunc, *(st[k] for k in INFO_BOOL)]).reshape(-1, n, 1)
-        )
-        floats = torch.from_numpy(np.stack([st[k] for k in INFO_FLOAT]).astype(np.float32).reshape(-1, n, 1))
-        vec = torch.from_numpy(np.stack([o["current"], o["position"], o["pose"]]).astype(np.float32))
+        alive, done_t, term_t, trunc_t, *info_bool = torch.from_numpy(
+            np.stack((self._all_alive if reset else ~done, done, term, trunc, *map(st.get, INFO_BOOL)))[..., None]
+        ).unbind(0)
+        # info floats and the reward in one float32 block (a zero reward row at reset, left unused)
+        floats = np.stack((*map(st.get, INFO_FLOAT), self._zeros if reset else ts.reward), dtype=np.float32)
+        *info_float, reward = torch.from_numpy(floats[..., None]).unbind(0)
+        current, position, pose = torch.from_numpy(
+            np.stack((o["current"], o["position"], o["pose"]), dtype=np.float32)
+        ).unbind(0)
+        pixels = torch.from_numpy(np.ascontiguousarray(o["pixels"].transpose(0, 3, 1, 2)))
+        bs = self._bs_agents
+        obs = {"pixels": pixels, "current": current, "position": position, "pose": pose}
+        info = dict(zip(INFO_BOOL, info_bool)) | dict(zip(INFO_FLOAT, info_float))
         agents = {
-            "observation": _new_td(
-                {
-                    "pixels": torch.from_numpy(np.ascontiguousarray(o["pixels"].transpose(0, 3, 1, 2))),
-                    "current": vec[0],
-                    "position": vec[1],
-                    "pose": vec[2],
-                },
-                batch_size=self._bs_agents,
-            ),
-            "info": _new_td(
-                {k: flags[4 + i] for i, k in enumerate(INFO_BOOL)}
-                | {k: floats[i] for i, k in enumerate(INFO_FLOAT)},
-                batch_size=self._bs_agents,
-            ),
-            "alive": flags[0],
-            "done": flags[1],
-            "terminated": flags[2],
-            "truncated": flags[3],
+            "observation": _new_td(obs, batch_size=bs, device=dev, nested=False),
+            "info": _new_td(info, batch_size=bs, device=dev, nested=False),
+            "alive": alive,
+            "done": done_t,
+            "terminated": term_t,
+            "truncated": trunc_t,
         }
         if not reset:
-            agents["reward"] = torch.from_numpy(np.asarray(ts.reward, dtype=np.float32).reshape(n, 1))
+            agents["reward"] = reward
         all_done = bool(done.all())
-        any_trunc = bool(trunc.any())
-        root = torch.from_numpy(
-            np.array([[all_done], [all_done and not any_trunc], [all_done and any_trunc]])
-        )
+        any_trunc = all_done and bool(trunc.any())
+        root_done, root_term, root_trunc = torch.from_numpy(
+            np.array(((all_done,), (all_done and not any_trunc,), (any_trunc,)))
+        ).unbind(0)
         return _new_td(
             {
-                "agents": _new_td(agents, batch_size=self._bs_agents),
-                "done": root[0],
-                "terminated": root[1],
-                "truncated": root[2],
+                "agents": _new_td(agents, batch_size=bs, device=dev, nested=False),
+                "done": root_done,
+                "terminated": root_term,
+                "truncated": root_trunc,
             },
             batch_size=self._bs_root,
+            device=dev,
+            nested=False,
         )
 
     # ---- extras ----------------------------------------------------------------------------------

@@ -11,6 +11,7 @@ class CameraConfig:
     backend: str = "opengl"  # opengl | raycast
     fovy: float = 90.0  # vertical field of view, degrees
     pitch_deg: float = 60.0  # downward tilt from the body's forward axis
+    aim_at_pipe: bool = True  # roll each camera towards the pipe: atan(-offset / standoff), 0 for offset 0
     view_range: float = 12.0  # pipe_in_view: a pipe point farther than this (m) is lost in the murk
     fog_start: float = 3.0  # murky water: fog from this distance (m) ...
     fog_end: float = 15.0  # ... to fully opaque at this one
@@ -64,6 +65,7 @@ class RewardConfig:
     progress: float = 10.0  # per unit of route progress (0..1) gained in the step
     success: float = 10.0  # once, when the AUV reaches its target
     lost: float = -5.0  # once, on collision or lost track (the letter's r_c = -1 comes on top on collision)
+    lateral: float = 0.1  # potential -lateral * |lateral error| (m): the letter's r_d weight, sideways
 
 
 @dataclass

@@ -171,12 +171,20 @@ class Pipeline(composer.Entity):
 
 
 class AUV(composer.Entity):
-    """Torpedo hull (capsule along body x), tail fins, and a camera in the nose looking forward and down.
+    """Torpedo hull (capsule along body x), tail fins, and a camera in the nose looking forward and down
+    (`pitch_deg` below the body's forward axis), rolled by `roll_deg` about it (+ towards the body's left).
 
     The body origin is its centre of mass; its inertia is that of a solid cylinder of the given mass."""
 
     def _build(
-        self, length: float, diameter: float, mass: float, fovy: float, pitch_deg: float, name: str = "auv"
+        self,
+        length: float,
+        diameter: float,
+        mass: float,
+        fovy: float,
+        pitch_deg: float,
+        name: str = "auv",
+        roll_deg: float = 0.0,
     ):
         self._mjcf_root = mjcf.RootElement(model=name)
         r = 0.5 * diameter
@@ -209,13 +217,15 @@ class AUV(composer.Entity):
                 size=(0.12, 0.01 + 0.6 * r * abs(dy), 0.01 + 0.6 * r * abs(dz)),
                 rgba=(0.2, 0.2, 0.2, 1.0),
             )
-        p = math.radians(pitch_deg)
-        # MuJoCo cameras look along their -z; x right and y up in the image.
+        p, b = math.radians(pitch_deg), math.radians(roll_deg)
+        cb, sb = math.cos(b), math.sin(b)
+        # MuJoCo cameras look along their -z; x right and y up in the image. Unrolled: x = (0, -1, 0),
+        # y = (sin p, 0, cos p), looking along (cos p, 0, -sin p); the roll turns both about the body's x axis.
         self.camera = self.body.add(
             "camera",
             name="cam",
             pos=(half + r + 0.02, 0, 0),
-            xyaxes=(0, -1, 0, math.sin(p), 0, math.cos(p)),
+            xyaxes=(0, -cb, -sb, math.sin(p), -math.cos(p) * sb, math.cos(p) * cb),
             fovy=fovy,
         )
         del body

@@ -2,8 +2,10 @@
 pipe vs the standoff), r_t = -0.01 d_2 (distance to the target), r_c = -1 on collision.
 
 - `paper_literal`: clip(r_d + r_t + r_c, 0, 1). Every term is <= 0, so this is 0 at every step.
-- `shaped` (default): phi = clip(r_d + r_t, -1, 1) used as a potential,
+- `shaped` (default): phi = clip(r_d + r_t, -1, 1) - w_lateral |lateral error| used as a potential,
       r = (phi' - phi) + w_progress * (progress' - progress) + w_success [success] + (r_c + w_lost) [crash/lost]
+  (the lateral term is the letter's r_d turned sideways: without it nothing but the -5 at 6 m says where the
+  AUV should be across the pipe, and its neighbours are 3 m away)
   The potential and progress parts telescope over an episode (their sum is bounded by 1 + w_progress
   whatever the length), so neither stalling nor crashing early pays: only progress, success and not being
   lost change the return. See docs/SIM.md.
@@ -27,6 +29,7 @@ class RewardFn:
         self.preset = cfg.reward
         w = cfg.reward_weights
         self.w_progress, self.w_success, self.w_lost = float(w.progress), float(w.success), float(w.lost)
+        self.w_lateral = float(w.lateral)
 
     def __call__(self, status, prev, live, first) -> np.ndarray:
         r_d, r_t, r_c = letter_terms(
@@ -38,8 +41,8 @@ class RewardFn:
             r = np.clip(r_d + r_t + r_c, 0.0, 1.0)
         else:
             pd, pt, _ = letter_terms(prev["vertical_error"], prev["distance_to_target"], prev["collision"])
-            phi = np.clip(r_d + r_t, -1.0, 1.0)
-            phi_prev = np.clip(pd + pt, -1.0, 1.0)
+            phi = np.clip(r_d + r_t, -1.0, 1.0) - self.w_lateral * np.abs(status["lateral_error"])
+            phi_prev = np.clip(pd + pt, -1.0, 1.0) - self.w_lateral * np.abs(prev["lateral_error"])
             r = (phi - phi_prev) + self.w_progress * (status["progress"] - prev["progress"])
             r = (
                 r

@@ -75,6 +75,10 @@ class PipelineTask(composer.Task):
                 fovy=cfg.camera.fovy,
                 pitch_deg=cfg.camera.pitch_deg,
                 name=f"auv_{i}",
+                # aimed: the view's centre line meets the seabed under the pipe's top ~2 m ahead when on track
+                roll_deg=math.degrees(math.atan2(-self.offsets[i], cfg.standoff))
+                if cfg.camera.aim_at_pipe
+                else 0.0,
             )
             self._arena.add_free_entity(auv)
             self.auvs.append(auv)

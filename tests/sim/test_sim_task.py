@@ -103,7 +103,7 @@ def test_shaped_return_telescopes(make):
 
     def phi(s):
         r_d, r_t, _ = letter_terms(s["vertical_error"], s["distance_to_target"], s["collision"])
-        return np.clip(r_d + r_t, -1, 1)
+        return np.clip(r_d + r_t, -1, 1) - w.lateral * np.abs(s["lateral_error"])
 
     expect = (
         phi(sT)
@@ -113,7 +113,7 @@ def test_shaped_return_telescopes(make):
         + (w.lost * (sT["collision"] | sT["lost"]) - sT["collision"])
     )
     np.testing.assert_allclose(total, expect, atol=1e-9)
-    assert np.abs(phi(sT) - phi(s0)).max() <= 2.0
+    assert np.abs(phi(sT) - phi(s0)).max() <= 2.0 + w.lateral * cfg.env.thresholds.max_lateral
 
 
 def test_route_per_episode_or_fixed(make):

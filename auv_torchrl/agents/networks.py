@@ -92,8 +92,22 @@ class StackedAgentNet(nn.Module):
         )
 
     def forward(self, pixels, current, position, pose):
-        x, v = self.inputs(pixels, current, position, pose)
+        x, v = self.inputs(agents_channels_last(pixels), current, position, pose)
         return self.mlp(torch.cat([self.cnn(x), v], -1))
+
+
+def agents_channels_last(pixels: torch.Tensor) -> torch.Tensor:
+    """[*, N, C, H, W] -> the same values and shape, laid out in memory as [*, H, W, N, C].
+
+    vmap runs the N agents' convolutions as one convolution with groups=N over N*C channels; laid out
+    channels-last over those N*C channels, oneDNN takes its fast grouped path instead of the NCHW one
+    (measured: see docs/PERFORMANCE.md). Later layers inherit the layout from their inputs."""
+    if pixels.dim() < 4:
+        return pixels
+    lead = pixels.shape[:-4]
+    x = pixels.reshape(-1, *pixels.shape[-4:])
+    x = x.permute(0, 3, 4, 1, 2).contiguous().permute(0, 3, 4, 1, 2)
+    return x.view(*lead, *x.shape[1:])
 
 
 class LoopAgentNet(nn.Module):

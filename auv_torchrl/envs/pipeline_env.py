@@ -103,7 +103,7 @@ class AUVPipelineEnv(EnvBase):
     def _pack(self, ts, reset: bool) -> TensorDict:
         """One numpy block per dtype, then zero-copy tensor views: each numpy or tensordict call here costs
         about a microsecond hot and several cold (after a render), so the wrapper makes as few as it can."""
-        n, dev = self.n_agents, self.device
+        dev = self.device
         st = self.task._status
         o = ts.observation
         term, trunc = st["terminated"], st["truncated"]
@@ -120,7 +120,7 @@ class AUVPipelineEnv(EnvBase):
         pixels = torch.from_numpy(np.ascontiguousarray(o["pixels"].transpose(0, 3, 1, 2)))
         bs = self._bs_agents
         obs = {"pixels": pixels, "current": current, "position": position, "pose": pose}
-        info = dict(zip(INFO_BOOL, info_bool)) | dict(zip(INFO_FLOAT, info_float))
+        info = dict(zip(INFO_BOOL, info_bool, strict=True)) | dict(zip(INFO_FLOAT, info_float, strict=True))
         agents = {
             "observation": _new_td(obs, batch_size=bs, device=dev, nested=False),
             "info": _new_td(info, batch_size=bs, device=dev, nested=False),

@@ -3,7 +3,7 @@
 import pytest
 import torch
 
-from auv_torchrl.agents.networks import LoopAgentNet, StackedAgentNet
+from auv_torchrl.agents.networks import LoopAgentNet, StackedAgentNet, agents_channels_last
 from auv_torchrl.agents.sac import LoopSACAgents, NetSpec, SACAgents
 
 HP = dict(lr=1e-3, gamma=0.98, tau=0.05, alpha_init=0.5, target_entropy=None)
@@ -31,6 +31,20 @@ def test_stacked_net_equals_loop_net():
     torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-5)
     # agents really have their own parameters
     assert not torch.allclose(a[:, 0], a[:, 1])
+    # unbatched (the collector's actor) and [T, B] leading dims give the same rows
+    torch.testing.assert_close(stacked(px[2], *(v[2] for v in vec)), a[2], rtol=1e-5, atol=1e-5)
+    two = stacked(px.view(1, 7, 3, 3, 32, 32), *(v.view(1, 7, 3, 3) for v in vec))
+    torch.testing.assert_close(two[0], a, rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("shape", [(3, 3, 8, 8), (5, 3, 3, 8, 8), (2, 5, 3, 3, 8, 8)])
+def test_agents_channels_last_layout(shape):
+    """Same values and shape; in memory the agents' channels are innermost (what the grouped conv wants)."""
+    x = torch.randint(0, 256, shape, dtype=torch.uint8)
+    y = agents_channels_last(x)
+    assert y.shape == x.shape and torch.equal(x, y)
+    n, c, h, w = shape[-4:]
+    assert y.stride()[-4:] == (c, 1, w * n * c, n * c)
 
 
 def test_stacked_losses_and_updates_equal_per_agent_loop(rollout):

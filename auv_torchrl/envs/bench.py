@@ -56,6 +56,7 @@ def bench_env(
     raw.reset()
     for k in range(min(20, steps)):  # warm-up: first renders compile shaders
         raw.step(acts[k])
+
     def run_raw(r, block):
         raw._random_state = np.random.RandomState(seed + r)
         raw.reset()

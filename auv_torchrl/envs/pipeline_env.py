@@ -109,7 +109,9 @@ class AUVPipelineEnv(EnvBase):
         term, trunc = st["terminated"], st["truncated"]
         done = term | trunc
         alive, done_t, term_t, trunc_t, *info_bool = torch.from_numpy(
-            np.stack((self._all_alive if reset else ~done, done, term, trunc, *map(st.get, INFO_BOOL)))[..., None]
+            np.stack((self._all_alive if reset else ~done, done, term, trunc, *map(st.get, INFO_BOOL)))[
+                ..., None
+            ]
         ).unbind(0)
         # info floats and the reward in one float32 block (a zero reward row at reset, left unused)
         floats = np.stack((*map(st.get, INFO_FLOAT), self._zeros if reset else ts.reward), dtype=np.float32)

@@ -28,22 +28,37 @@ def _time(fn, reps: int) -> float:
     return (time.perf_counter() - t0) / reps * 1000.0
 
 
-def bench_sac_update(batch: int = 256, sizes=(32, 64), reps: int = 3) -> dict:
-    """ms per SAC update of all 3 agents: one stacked update vs a Python loop of 3 per-agent updates."""
-    out = {"batch": batch, "agents": 3, "torch_threads": torch.get_num_threads()}
-    for size in sizes:
+def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3) -> dict:
+    """ms per SAC update of all 3 agents: one stacked update (pixels laid out channels-last over the agents'
+    channels, as trained, and plain NCHW) vs a Python loop of 3 per-agent updates; alternated, best of two."""
+    from auv_torchrl.agents import networks
+
+    out = {"agents": 3, "torch_threads": torch.get_num_threads()}
+    layout = networks.agents_channels_last
+    for size, batch in ((s, b) for s in sizes for b in batches):
         spec = NetSpec(image_size=size)
         td = _fake_replay_batch(batch, size)
         stacked = SACAgents(spec, **HP)
         loop = LoopSACAgents(spec, **HP)
-        t_stack = _time(partial(stacked.update, td), reps)
-        t_loop = _time(partial(loop.update, td), reps)
-        out[f"{size}x{size}"] = {
-            "stacked_ms": round(t_stack, 1),
-            "loop_ms": round(t_loop, 1),
-            "loop_over_stacked": round(t_loop / t_stack, 2),
+        best = {}
+        for _ in range(2):
+            networks.agents_channels_last = _identity
+            try:
+                t_nchw = _time(partial(stacked.update, td), reps)
+            finally:
+                networks.agents_channels_last = layout
+            t_stack = _time(partial(stacked.update, td), reps)
+            t_loop = _time(partial(loop.update, td), reps)
+            for k, v in (("stacked_ms", t_stack), ("stacked_nchw_ms", t_nchw), ("loop_ms", t_loop)):
+                best[k] = min(v, best.get(k, float("inf")))
+        out[f"{size}x{size}_batch{batch}"] = {k: round(v, 1) for k, v in best.items()} | {
+            "loop_over_stacked": round(best["loop_ms"] / best["stacked_ms"], 2)
         }
     return out
+
+
+def _identity(x):
+    return x
 
 
 def bench_collector(frames: int = 600, size: int = 32, workers=(1, 2)) -> dict:

@@ -3,7 +3,9 @@ pipe vs the standoff), r_t = -0.01 d_2 (distance to the target), r_c = -1 on col
 
 - `paper_literal`: clip(r_d + r_t + r_c, 0, 1). Every term is <= 0, so this is 0 at every step.
 - `shaped` (default): phi = clip(r_d + r_t, -1, 1) - w_lateral |lateral error| used as a potential,
-      r = (phi' - phi) + w_progress * (progress' - progress) + w_success [success] + (r_c + w_lost) [crash/lost]
+      r = (phi' - phi) + w_progress * (f' - f) + w_success [success] + (r_c + w_lost) [crash/lost]
+  with f the route fraction (progress, but negative behind the start: clipped at 0, backing away from the start
+  was free, and the first trained AUV1 learned to sit out episodes behind it until the time-out)
   (the lateral term is the letter's r_d turned sideways: without it nothing but the -5 at 6 m says where the
   AUV should be across the pipe, and its neighbours are 3 m away)
   The potential and progress parts telescope over an episode (their sum is bounded by 1 + w_progress
@@ -43,7 +45,7 @@ class RewardFn:
             pd, pt, _ = letter_terms(prev["vertical_error"], prev["distance_to_target"], prev["collision"])
             phi = np.clip(r_d + r_t, -1.0, 1.0) - self.w_lateral * np.abs(status["lateral_error"])
             phi_prev = np.clip(pd + pt, -1.0, 1.0) - self.w_lateral * np.abs(prev["lateral_error"])
-            r = (phi - phi_prev) + self.w_progress * (status["progress"] - prev["progress"])
+            r = (phi - phi_prev) + self.w_progress * (status["route_fraction"] - prev["route_fraction"])
             r = (
                 r
                 + self.w_success * status["success"]

@@ -4,6 +4,7 @@ Definitions (docs/SIM.md): for AUV i with lateral offset o_i (+ left of the pipe
 - lateral_error = signed horizontal distance from the pipe centreline (+ left) minus o_i: + left of its track;
 - vertical_error = (z - pipe top) - standoff: + above the standoff; vertical distance = z - pipe top;
 - progress = arc length of the closest centreline point / route length, clipped to [0, 1];
+  route_fraction = the same, clipped to at most 1 only (< 0 behind the start: the shaped reward's progress term);
 - path_heading = route tangent direction at that point (rad, from east, counter-clockwise);
 - target = route end + o_i * left normal there, standoff above the pipe top.
 """
@@ -36,6 +37,7 @@ STATUS_KEYS = (
     "path_heading",
     "alive",
     "distance_to_target",
+    "route_fraction",
 )
 
 
@@ -260,6 +262,7 @@ class PipelineTask(composer.Task):
             ("progress", progress),
             ("path_heading", heading),
             ("distance_to_target", dist),
+            ("route_fraction", np.minimum(s / self.route.length, 1.0)),
         ):
             status[key] = np.where(live, val, prev[key]) if key in prev else val
         cur = self.field.velocity(float(data.time), pos)

@@ -108,12 +108,28 @@ def test_shaped_return_telescopes(make):
     expect = (
         phi(sT)
         - phi(s0)
-        + w.progress * (sT["progress"] - s0["progress"])
+        + w.progress * (sT["route_fraction"] - s0["route_fraction"])
         + w.success * sT["success"]
         + (w.lost * (sT["collision"] | sT["lost"]) - sT["collision"])
     )
     np.testing.assert_allclose(total, expect, atol=1e-9)
     assert np.abs(phi(sT) - phi(s0)).max() <= 2.0 + w.lateral * cfg.env.thresholds.max_lateral
+
+
+def test_backing_away_from_the_start_costs_progress(make):
+    """Behind the start `progress` stays 0 but the shaped reward's route fraction goes negative: holding "back"
+    from the start earns -w_progress per route length backed, not 0 (a trained agent exploited the 0)."""
+    env, cfg = make(["current=none", "env.max_steps=40"])
+    ts = env.reset()
+    total = np.zeros(3)
+    for _ in range(30):
+        ts = env.step(np.full(3, 5))  # back
+        total += ts.reward
+        if ts.last():
+            break
+    st = env.task.status()
+    assert (st["progress"] == 0).all() and (st["route_fraction"] < -0.05).all()
+    assert (total < -0.5).all(), total
 
 
 def test_route_per_episode_or_fixed(make):

@@ -284,7 +284,14 @@ def test_real_task_pipe_mask_matches_opengl(size):
         model, data = physics.model.ptr, physics.data.ptr
         pipe = np.array([g for g in range(model.ngeom) if model.geom(g).name.startswith("pipeline/pipe")])
         assert len(pipe) >= 10
-        renderer = mujoco.Renderer(model, size, size)  # buffer and quality as the task set them
+        # the reference is OpenGL segmentation with the true round pipe: the task's speed tuning draws
+        # capsules as octagons (numslices 8, up to 7.6% thinner), which the aimed camera's oblique view of a
+        # thin far pipe turns into whole pixels of disagreement
+        q = model.vis.quality
+        low = (q.numslices, q.numstacks)
+        q.numslices, q.numstacks = 32, 16
+        renderer = mujoco.Renderer(model, size, size)  # buffer as the task set it
+        q.numslices, q.numstacks = low
         renderer.enable_segmentation_rendering()
         cam = RaycastCamera(model, task.camera_names[0], size, cfg.env.camera.fovy, _auv_body(env, 0))
         full = RaycastCamera(
@@ -294,7 +301,8 @@ def test_real_task_pipe_mask_matches_opengl(size):
         ious = []
         for _ in range(30):
             s = rng.uniform(0.0, task.route.length)
-            xy = task.route.offset_point(s, rng.uniform(-2.5, 2.5))
+            # around AUV1's own track (offset -3 m; its camera is aimed at the pipe from there)
+            xy = task.route.offset_point(s, cfg.env.offsets[0] + rng.uniform(-2.5, 2.5))
             z = cfg.env.pipeline.diameter + rng.uniform(1.0, 4.0)
             yaw = float(task.route.heading_at(s)) + np.radians(rng.uniform(-35, 35))
             roll, pitch = np.radians(rng.uniform(-10, 10, size=2))

@@ -8,8 +8,8 @@ pipe vs the standoff), r_t = -0.01 d_2 (distance to the target), r_c = -1 on col
   was free, and the first trained AUV1 learned to sit out episodes behind it until the time-out)
   (the lateral term is the letter's r_d turned sideways: without it nothing but the -5 at 6 m says where the
   AUV should be across the pipe, and its neighbours are 3 m away)
-  The potential and progress parts telescope over an episode (their sum is bounded by 1 + w_progress
-  whatever the length), so neither stalling nor crashing early pays: only progress, success and not being
+  The potential and progress parts telescope over an episode (their sum is at most about
+  1 + 6 w_lateral + w_progress whatever the length), so neither stalling nor crashing early pays: only progress, success and not being
   lost change the return. See docs/SIM.md.
 A done AUV gets 0.
 """

@@ -13,6 +13,7 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
 from auv_torchrl.errors import ConfigError
+from auv_torchrl.sim.config import EnvConfig
 
 N_ACTIONS = 6
 ACTION_KEY = ("agents", "action")
@@ -78,12 +79,12 @@ class LOSPolicy(TensorDictModuleBase):
 
     def __init__(
         self,
-        cruise_speed: float = 2.0,
-        sway_speed: float = 1.5,
-        heave_speed: float = 1.0,
-        linear_damping=(20.0, 60.0, 60.0),
-        quadratic_damping=(8.0, 200.0, 200.0),
-        control_dt: float = 0.5,
+        cruise_speed: float | None = None,
+        sway_speed: float | None = None,
+        heave_speed: float | None = None,
+        linear_damping=None,
+        quadratic_damping=None,
+        control_dt: float | None = None,
         lookahead: float = 3.0,
         sigma: float = 0.3,
         kp_v: float = 0.8,
@@ -103,6 +104,14 @@ class LOSPolicy(TensorDictModuleBase):
             POSITION_KEY,
         ]
         self.out_keys = [ACTION_KEY]
+        # vehicle values not given: the sim's defaults (sim.config.EnvConfig), not a copy of them
+        sim = _vehicle_params(EnvConfig())
+        cruise_speed = sim["cruise_speed"] if cruise_speed is None else cruise_speed
+        sway_speed = sim["sway_speed"] if sway_speed is None else sway_speed
+        heave_speed = sim["heave_speed"] if heave_speed is None else heave_speed
+        control_dt = sim["control_dt"] if control_dt is None else control_dt
+        linear_damping = sim["linear_damping"] if linear_damping is None else linear_damping
+        quadratic_damping = sim["quadratic_damping"] if quadratic_damping is None else quadratic_damping
         self.speeds = np.array([cruise_speed, sway_speed, heave_speed], dtype=float)
         self.lin = np.asarray(linear_damping, dtype=float)
         self.quad = np.asarray(quadratic_damping, dtype=float)
@@ -208,20 +217,25 @@ def unwrap_env(env):
     return env
 
 
+def _vehicle_params(cfg) -> dict:
+    """Speeds, damping and control step of an env config (EnvConfig or its DictConfig)."""
+    return {
+        "cruise_speed": float(cfg.auv.cruise_speed),
+        "sway_speed": float(cfg.auv.sway_speed),
+        "heave_speed": float(cfg.auv.heave_speed),
+        "control_dt": float(cfg.control_dt),
+        "linear_damping": list(cfg.auv.linear_damping),
+        "quadratic_damping": list(cfg.auv.quadratic_damping),
+    }
+
+
 def _env_params(env) -> dict:
-    """Speeds, damping and control step from the env's config (AUVPipelineEnv.env_cfg), else defaults."""
+    """Speeds, damping and control step from the env's config (AUVPipelineEnv.env_cfg), else {} (defaults)."""
     cfg = vars(unwrap_env(env)).get("env_cfg") if env is not None else None
     if cfg is None:  # e.g. a batched ParallelEnv / SerialEnv: the sim's default speeds and damping
         return {}
     try:
-        return {
-            "cruise_speed": float(cfg.auv.cruise_speed),
-            "sway_speed": float(cfg.auv.sway_speed),
-            "heave_speed": float(cfg.auv.heave_speed),
-            "control_dt": float(cfg.control_dt),
-            "linear_damping": list(cfg.auv.linear_damping),
-            "quadratic_damping": list(cfg.auv.quadratic_damping),
-        }
+        return _vehicle_params(cfg)
     except (AttributeError, KeyError):
         return {}
 

@@ -62,10 +62,9 @@ def _np(td: TensorDictBase, key) -> np.ndarray:
 
 def _route_of(env) -> list | None:
     """The current episode's route as [[x, y, z], ...] every ~1 m, z = pipe top, if the env exposes it."""
-    from torchrl.envs import TransformedEnv
+    from auv_torchrl.envs import unwrap_env
 
-    while isinstance(env, TransformedEnv):
-        env = env.base_env
+    env = unwrap_env(env)
     route = getattr(type(env), "route", None) and env.route  # AUVPipelineEnv.route (privileged)
     if route is None:
         return None

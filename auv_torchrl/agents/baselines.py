@@ -12,6 +12,7 @@ import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
+from auv_torchrl.envs import unwrap_env
 from auv_torchrl.errors import ConfigError
 from auv_torchrl.sim.config import EnvConfig
 
@@ -206,15 +207,6 @@ class LOSPolicy(TensorDictModuleBase):
         index = _ACTION_OF[axis, (sign > 0).astype(int)].reshape(batch)
         td.set(ACTION_KEY, _one_hot(index, self.dtype, pos_t.device))
         return td
-
-
-def unwrap_env(env):
-    """The innermost env under TransformedEnv wrappers (batched envs are returned as they are)."""
-    from torchrl.envs import TransformedEnv
-
-    while isinstance(env, TransformedEnv):
-        env = env.base_env
-    return env
 
 
 def _vehicle_params(cfg) -> dict:

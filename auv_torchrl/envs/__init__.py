@@ -7,6 +7,15 @@ from typing import Any
 from auv_torchrl.envs.pipeline_env import INFO_KEYS, AUVPipelineEnv
 
 
+def unwrap_env(env):
+    """The innermost env under TransformedEnv wrappers (batched envs are returned as they are)."""
+    from torchrl.envs import TransformedEnv
+
+    while isinstance(env, TransformedEnv):
+        env = env.base_env
+    return env
+
+
 def _to_container(cfg: Any):
     from omegaconf import DictConfig, OmegaConf
 
@@ -61,4 +70,4 @@ class EnvFactory:
         return make_env(self.overrides, seed=self.seed, device=self.device)
 
 
-__all__ = ["AUVPipelineEnv", "EnvFactory", "INFO_KEYS", "make_env", "make_env_from_cfg"]
+__all__ = ["AUVPipelineEnv", "EnvFactory", "INFO_KEYS", "make_env", "make_env_from_cfg", "unwrap_env"]

@@ -14,6 +14,8 @@
 #   BASELINES    1: also evaluate los and random the same way       default 1
 #   REPORT       1: run auv-report on the sweep at the end          default 1
 #   VIDEO        1: auv-report --video (one episode, overview camera) default 0
+#   EVAL_JOBS    checkpoint evaluations at once (one a core is right: an episode is single-threaded work)
+#                                                                   default 1
 # Arguments after the script name are extra overrides for auv-train (algo=vhm_sac_paper, env.camera.size=32,
 # ...). Every auv-eval gets the composed env and current groups of the training runs (.hydra/config.yaml),
 # so the evaluation env is the training env with only the intensity set.
@@ -99,6 +101,16 @@ eval_checkpoint() {
   "$BIN/auv-eval" policy=checkpoint "checkpoint=$job/policy.pt" "seed=$seed" "${jobenv[@]}" \
     "current.intensity=$inten" current.intensity_range=null "eval.episodes=$EPISODES" "eval.output=$out" \
     "hydra.run.dir=$(dirname "$out")/.eval_$(basename "$out" .json)"
+}
+
+# eval_all: stdin lines "JOB_DIR INTENSITY OUT_JSON", EVAL_JOBS of them at once, each logged beside its
+# OUT_JSON (OUT.log, whose table is printed when it ends); a failed one names its log and fails the sweep
+eval_all() {
+  export -f eval_checkpoint job_field job_env_overrides
+  export BIN PY EPISODES
+  xargs -P "${EVAL_JOBS:-1}" -L 1 bash -c 'set -euo pipefail; log="${3%.json}.log"
+    if eval_checkpoint "$@" > "$log" 2>&1; then tail -n 8 "$log"
+    else echo "launch: evaluation of $1 at $2 m/s failed (see $log)" >&2; exit 1; fi' _
 }
 
 # los and random at every intensity, same episodes, held-out seeds (first seed) and env as the trained runs

@@ -4,6 +4,7 @@
 # each) beside the los/random baselines; auv-report labels it `sac-robust`.
 #   bash launch/robust.sh
 #   SEEDS=0,1 RANGE='[0.0,1.2]' LAUNCHER=local_parallel bash launch/robust.sh algo=vhm_sac_paper
+#   EVAL_JOBS=2 bash launch/robust.sh      # the four evaluations two at a time (2 cores)
 # Settings: see launch/common.sh (plus RANGE). Layout: $SWEEP_DIR/train/dr_s<seed>/{policy.pt,
 # eval_i<intensity>.json}, $SWEEP_DIR/baselines/, $SWEEP_DIR/report/.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
@@ -28,10 +29,10 @@ IFS=, read -r -a LEVELS <<< "$INTENSITIES"
 for job in "$SWEEP_DIR"/train/*/; do
   job="${job%/}"
   [[ -f "$job/policy.pt" ]] || { echo "robust: $job has no policy.pt (training failed?)" >&2; exit 2; }
-  for inten in "${LEVELS[@]}"; do
-    eval_checkpoint "$job" "$inten" "$job/eval_i$inten.json"
-  done
 done
+for job in "$SWEEP_DIR"/train/*/; do
+  for inten in "${LEVELS[@]}"; do echo "${job%/} $inten ${job%/}/eval_i$inten.json"; done
+done | eval_all
 eval_baselines
 echo "robust: sweep took $(( $(date +%s) - START )) s on $(hostname) ($(nproc) cores) -> $SWEEP_DIR"
 report

@@ -27,8 +27,11 @@ fi
 for job in "$SWEEP_DIR"/train/*/; do
   job="${job%/}"
   [[ -f "$job/policy.pt" ]] || { echo "table1: $job has no policy.pt (training failed?)" >&2; exit 2; }
-  [[ -f "$job/eval.json" ]] || eval_checkpoint "$job" "$(job_field "$job" current.intensity)" "$job/eval.json"
 done
+for job in "$SWEEP_DIR"/train/*/; do
+  job="${job%/}"
+  [[ -f "$job/eval.json" ]] || echo "$job $(job_field "$job" current.intensity) $job/eval.json"
+done | eval_all
 eval_baselines
 echo "table1: sweep took $(( $(date +%s) - START )) s on $(hostname) ($(nproc) cores) -> $SWEEP_DIR"
 report

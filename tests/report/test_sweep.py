@@ -61,9 +61,13 @@ def test_tiny_table1_and_robust_sweeps_end_to_end(tmp_path):
     assert frames.ndim == 4 and frames.shape[1:] == (240, 320, 3) and len(frames) >= 2
 
     robust = tmp_path / "robust"
-    _run("robust.sh", tmp_path, SWEEP_DIR=str(robust), INTENSITIES="0.25,1.0", BASELINES="0", REPORT="0")
+    r = _run("robust.sh", tmp_path, SWEEP_DIR=str(robust), INTENSITIES="0.25,1.0", BASELINES="0", REPORT="0",
+             EVAL_JOBS="2")  # fmt: skip
     evals = sorted(p.name for p in (robust / "train" / "dr_s0").glob("eval_i*.json"))
     assert evals == ["eval_i0.25.json", "eval_i1.0.json"]
+    for inten in ("0.25", "1.0"):  # two evaluations at once, each logged beside its JSON
+        log = (robust / "train" / "dr_s0" / f"eval_i{inten}.log").read_text()
+        assert f"intensity {inten}" in log or inten in log
     out = tmp_path / "both"
     r = subprocess.run([str(Path(sys.executable).parent / "auv-report"), str(sweep), str(robust), "--out",
                         str(out)], capture_output=True, text=True)  # fmt: skip

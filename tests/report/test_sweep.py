@@ -67,7 +67,8 @@ def test_tiny_table1_and_robust_sweeps_end_to_end(tmp_path):
     assert evals == ["eval_i0.25.json", "eval_i1.0.json"]
     for inten in ("0.25", "1.0"):  # two evaluations at once, each logged beside its JSON
         log = (robust / "train" / "dr_s0" / f"eval_i{inten}.log").read_text()
-        assert f"intensity {inten}" in log or inten in log
+        assert f"policy=checkpoint intensity={inten} episodes=2" in log
+        assert f"policy=checkpoint intensity={inten} episodes=2" in r.stdout  # its table, echoed when done
     out = tmp_path / "both"
     r = subprocess.run([str(Path(sys.executable).parent / "auv-report"), str(sweep), str(robust), "--out",
                         str(out)], capture_output=True, text=True)  # fmt: skip

@@ -100,6 +100,11 @@ class AUVPipelineEnv(EnvBase):
         self._ts = self._env.step(action)
         return self._pack(self._ts, reset=False)
 
+    def _step_proc_data(self, next_tensordict):
+        """EnvBase's version reshapes the rewards and fills in missing done keys: `_pack` already writes every
+        done key and the reward in their spec shapes (tested equal), so it is skipped (~10% of the wrapper)."""
+        return next_tensordict
+
     def _pack(self, ts, reset: bool) -> TensorDict:
         """One numpy block per dtype, then zero-copy tensor views: each numpy or tensordict call here costs
         about a microsecond hot and several cold (after a render), so the wrapper makes as few as it can."""

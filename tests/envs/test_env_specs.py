@@ -50,6 +50,23 @@ def test_keys_shapes_and_reset_info(env):
     assert out["next", "agents", "observation", "pixels"].float().std() > 0
 
 
+def test_step_output_needs_no_completion_by_envbase(env):
+    # AUVPipelineEnv skips EnvBase._step_proc_data: on its output the base version must change nothing
+    from torchrl.envs import EnvBase
+
+    td = env.reset()
+    for _ in range(3):
+        td.set(("agents", "action"), env.action_spec.rand()["agents", "action"])
+        out = env._step(td)
+        ref = EnvBase._step_proc_data(env, out.clone())
+        assert set(ref.keys(True, True)) == set(out.keys(True, True))
+        for key in ref.keys(True, True):
+            assert ref[key].shape == out[key].shape and ref[key].dtype == out[key].dtype, key
+            assert torch.equal(ref[key], out[key]), key
+        assert set(env.full_done_spec.keys(True, True)) <= set(out.keys(True, True))
+        td = out
+
+
 def test_pixels_are_the_composer_images_channel_first(env):
     td = env.reset()
     raw = env._ts.observation["pixels"]

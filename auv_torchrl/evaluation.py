@@ -32,6 +32,8 @@ PER_AGENT_KEYS = (
     "mean_steps",
 )
 TOP_KEYS = ("policy", "intensity", "episodes", "per_agent", "mean_success_rate")
+# how each AUV's episode ended (exactly one each): the optional "end_reasons" entry, one object per agent
+END_REASONS = ("success", "collision", "lost", "timeout")
 
 
 def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
@@ -98,6 +100,8 @@ def run_episode(
     stats = {
         "success": np.zeros(n, bool),
         "collision": np.zeros(n, bool),
+        "lost": np.zeros(n, bool),
+        "timeout": np.zeros(n, bool),
         "steps": np.zeros(n, int),
         "abs_vertical": np.zeros(n),
         "abs_lateral": np.zeros(n),
@@ -125,6 +129,8 @@ def run_episode(
             stats["in_view"] += np.where(alive, _np(nxt, (*info, "pipe_in_view")).astype(float), 0.0)
             stats["success"] |= alive & _np(nxt, (*info, "success")).astype(bool)
             stats["collision"] |= alive & _np(nxt, (*info, "collision")).astype(bool)
+            stats["lost"] |= alive & _np(nxt, (*info, "lost")).astype(bool)
+            stats["timeout"] |= alive & _np(nxt, ("agents", "truncated")).astype(bool)
             if record:
                 pos = _np(nxt, ("agents", "observation", "position")).reshape(n, 3)
                 for i in range(n):
@@ -164,6 +170,18 @@ def summarize(episodes: list[dict]) -> list[dict]:
     return out
 
 
+def end_reasons(episodes: list[dict]) -> list[dict]:
+    """Per agent, how many episodes ended in success, collision, lost track and time-out; "running" counts
+    episodes cut off by run_episode's max_steps before the agent was done (0 in auv-eval)."""
+    n_ep, n = len(episodes), len(episodes[0]["success"])
+    out = []
+    for i in range(n):
+        row = {k: int(sum(bool(e.get(k, np.zeros(n, bool))[i]) for e in episodes)) for k in END_REASONS}
+        row["running"] = n_ep - sum(row.values())
+        out.append(row)
+    return out
+
+
 def evaluate_policy(
     env,
     policy,
@@ -176,6 +194,7 @@ def evaluate_policy(
     """Play `episodes` episodes (episode k after env.set_seed(seed + k)) and return the eval dict.
 
     The dict holds "episodes", "seed", "per_agent", "mean_success_rate" and, with record_example,
+    "end_reasons" (per agent: episodes ended by success / collision / lost / timeout) and, with record_example,
     "episode_example" (episode 0's route and AUV tracks). auv-eval adds "policy" and "intensity".
     `frames`, if a list, receives episode 0's camera images (one [H, N*W, 3] tile per step).
     """
@@ -196,6 +215,7 @@ def evaluate_policy(
         "seed": int(seed),
         "per_agent": per_agent,
         "mean_success_rate": round(float(np.mean([a["success_rate"] for a in per_agent])), 4),
+        "end_reasons": end_reasons(played),
     }
     if record_example:
         result["episode_example"] = played[0]["example"]
@@ -258,14 +278,16 @@ def format_table(result: dict) -> str:
         f"policy={result.get('policy')} intensity={result.get('intensity')} "
         f"episodes={result['episodes']} mean_success={result['mean_success_rate']:.3f}"
     )
+    ends = result.get("end_reasons")
     rows = [
         f"{'agent':>5} {'success':>7} {'ci95':>15} {'coll':>4} {'|vert|':>6} {'|lat|':>6} "
-        f"{'view':>5} {'steps':>6}"
+        f"{'view':>5} {'steps':>6}" + (f" {'lost':>4} {'t-out':>5}" if ends else "")
     ]
     for i, a in enumerate(result["per_agent"]):
         rows.append(
             f"{i:>5} {a['success_rate']:>7.3f} [{a['ci95'][0]:.3f}, {a['ci95'][1]:.3f}] "
             f"{a['collisions']:>4} {a['mean_vertical_error']:>6.2f} {a['mean_lateral_error']:>6.2f} "
             f"{a['pipe_in_view']:>5.2f} {a['mean_steps']:>6.1f}"
+            + (f" {ends[i]['lost']:>4} {ends[i]['timeout']:>5}" if ends else "")
         )
     return "\n".join([head, *rows])

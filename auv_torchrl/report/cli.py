@@ -22,6 +22,7 @@ from auv_torchrl.report.results import BASELINES, Inputs, collect
 from auv_torchrl.report.table import (
     Table,
     build_tables,
+    end_reasons_markdown,
     inputs_markdown,
     summary_markdown,
     table_markdown,
@@ -104,6 +105,17 @@ def write_markdown(
             kind = "baseline" if t.label in BASELINES else "policy"
             out += [f"## {t.label} ({kind}, evaluated the same way)", "", table_markdown(t, False), ""]
     out += ["## Average success by policy", "", summary_markdown(tables), ""]
+    ends = end_reasons_markdown(tables)
+    if ends:
+        out += [
+            "## How the episodes ended",
+            "",
+            "Per AUV: episodes ended by collision / lost track / time-out, of all episodes (the rest are "
+            "successes).",
+            "",
+            ends,
+            "",
+        ]
     out += ["## Figures", ""]
     for name, note in files.items():
         if name.endswith(".png"):

@@ -42,6 +42,7 @@ class EvalResult:
     run_dir: Path | None = None
     train_cfg: dict[str, Any] | None = None
     intensity_range: list[float] | None = None  # a curve point of a domain-randomised run ([] if unstated)
+    end_reasons: list[dict[str, int]] | None = None  # per agent: success/collision/lost/timeout counts
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @property
@@ -80,6 +81,26 @@ def _check_example(path: Path, ex: Any, n_agents: int) -> dict[str, Any]:
     if not isinstance(agents, list) or len(agents) != n_agents or not all(points(a) for a in agents):
         raise _bad(path, f"episode_example.agents must hold {n_agents} lists of [x, y, z] points")
     return ex
+
+
+END_REASONS = ("success", "collision", "lost", "timeout")
+
+
+def _check_end_reasons(path: Path, ends: Any, successes: list[int], episodes: int) -> list[dict[str, int]]:
+    if not isinstance(ends, list) or len(ends) != len(successes):
+        raise _bad(path, f"end_reasons must hold one object per agent ({len(successes)})")
+    out = []
+    for i, row in enumerate(ends):
+        ok = isinstance(row, dict) and all(
+            isinstance(row.get(k), int) and not isinstance(row.get(k), bool) and row[k] >= 0
+            for k in END_REASONS
+        )
+        if not ok:
+            raise _bad(path, f"end_reasons[{i}] must count {', '.join(END_REASONS)} as integers >= 0")
+        if sum(row[k] for k in END_REASONS) > episodes or row["success"] != successes[i]:
+            raise _bad(path, f"end_reasons[{i}] {row} disagrees with {successes[i]} successes of {episodes}")
+        out.append({k: row[k] for k in END_REASONS})
+    return out
 
 
 def parse_eval(path: Path, data: Any, curve_point: bool = False) -> EvalResult:
@@ -138,6 +159,9 @@ def parse_eval(path: Path, data: Any, curve_point: bool = False) -> EvalResult:
     example = data.get("episode_example")
     if example is not None:
         example = _check_example(path, example, len(successes))
+    ends = data.get("end_reasons")
+    if ends is not None:
+        ends = _check_end_reasons(path, ends, successes, episodes)
     return EvalResult(
         path=path,
         policy=policy,
@@ -150,6 +174,7 @@ def parse_eval(path: Path, data: Any, curve_point: bool = False) -> EvalResult:
         frames=frames,
         episode_example=example,
         intensity_range=rng,
+        end_reasons=ends,
         raw=data,
     )
 

@@ -217,3 +217,27 @@ def inputs_markdown(tables: list[Table], base: Path | None) -> str:
             routes = str(r.raw.get("route_seeds", "n/a"))
             lines.append(_row([t.label, f"{r.intensity:.2f}", seed, str(r.episodes), routes, f"`{p}`"]))
     return "\n".join(lines)
+
+
+def end_reasons_markdown(tables: list[Table]) -> str | None:
+    """How each AUV's episodes ended (collision / lost track / time-out, of all episodes; the rest are
+    successes), per policy and intensity, pooled over seeds; "n/a" where an input did not record it.
+    None when no input records end reasons."""
+    if not any(r.end_reasons for t in tables for r in t.results):
+        return None
+    cols = sorted({i for t in tables for i in t.intensities})
+    head = ["collision / lost / time-out"] + [f"{i:.2f} m/s" for i in cols]
+    lines = [_row(head), _row(["---"] * len(head))]
+    for t in tables:
+        for a in range(t.n_agents):
+            row = [f"{t.label} AUV{a + 1}"]
+            for i in cols:
+                group = [r for r in t.results if _key(r.intensity) == i]
+                if not group or any(r.end_reasons is None for r in group):
+                    row.append("n/a")
+                    continue
+                n = sum(r.episodes for r in group)
+                c = {k: sum(r.end_reasons[a][k] for r in group) for k in ("collision", "lost", "timeout")}
+                row.append(f"{c['collision']} / {c['lost']} / {c['timeout']} of {n}")
+            lines.append(_row(row))
+    return "\n".join(lines)

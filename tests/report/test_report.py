@@ -179,6 +179,11 @@ def test_dir_without_eval_results(tmp_path, capsys):
         (lambda d: d["per_agent"][1].update(success_rate=0.5012), ["not a whole count"]),
         (lambda d: d.update(mean_success_rate=0.5), ["mean_success_rate"]),
         (lambda d: d.update(episode_example={"route": [[0, 0]], "agents": []}), ["episode_example"]),
+        (lambda d: d.update(end_reasons=[{"success": 1}] * 3), ["end_reasons[0] must count"]),
+        (
+            lambda d: d.update(end_reasons=[{"success": 0, "collision": 0, "lost": 0, "timeout": 0}] * 3),
+            ["end_reasons[0]", "disagrees with 144 successes of 150"],
+        ),
     ],
 )
 def test_eval_json_of_another_schema(sweep, capsys, mutate, words):
@@ -229,6 +234,28 @@ def test_robust_policy_is_its_own_row_group(tmp_path):
     rows = md_rows(text, "## sac-robust (policy")
     assert rows["AUV1"][3] == cell_text(LOS[1.0][0], 150)
     assert "learning_curve.png`: not drawn" in text
+
+
+def test_end_reasons_section(tmp_path):
+    # per AUV (collision, lost, timeout) of 150 at each intensity; the rest succeed. 0.75 m/s has none recorded
+    ends = {0.25: [(0, 30, 0), (1, 0, 2), (5, 5, 5)], 0.5: [(2, 3, 4), (0, 0, 0), (10, 20, 30)]}
+    run = tmp_path / "sweep"
+    for inten in (0.25, 0.5, 0.75):
+        rows = ends.get(inten, [(0, 0, 0)] * 3)
+        d = eval_json("los", inten, [150 - sum(r) for r in rows], seed=0)
+        if inten in ends:
+            d["end_reasons"] = [
+                {"success": 150 - sum(r), "collision": r[0], "lost": r[1], "timeout": r[2]} for r in rows
+            ]
+        write(run / f"los_i{inten}" / "eval.json", d)
+    out = tmp_path / "rep"
+    assert main([str(run), "--out", str(out)]) == 0
+    rows = md_rows((out / "report.md").read_text(), "## How the episodes ended")
+    assert rows["los AUV1"] == ["0 / 30 / 0 of 150", "2 / 3 / 4 of 150", "n/a", "n/a"]
+    assert rows["los AUV3"][:2] == ["5 / 5 / 5 of 150", "10 / 20 / 30 of 150"]
+    # without end reasons in any input, no section
+    assert main([str(run / "los_i0.75"), "--out", str(tmp_path / "rep2")]) == 0
+    assert "How the episodes ended" not in (tmp_path / "rep2" / "report.md").read_text()
 
 
 def test_console_script_exit_code(tmp_path):

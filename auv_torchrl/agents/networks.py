@@ -72,10 +72,12 @@ class StackedAgentNet(nn.Module):
         mlp_cells=None,
         position_scale: float = 0.02,
         height_scale: float | None = None,
+        channels_last: bool = True,
     ):
         super().__init__()
         cnn_channels = tuple(cnn_channels or DEFAULT_CNN)
         mlp_cells = tuple(mlp_cells or DEFAULT_MLP)
+        self.channels_last = channels_last  # agents_channels_last before the CNN (False: plain NCHW)
         self.inputs = _Inputs(position_scale, height_scale)
         self.cnn = MultiAgentConvNet(
             n_agents, centralized=False, share_params=False, in_features=3, **_cnn_kwargs(cnn_channels)
@@ -92,7 +94,8 @@ class StackedAgentNet(nn.Module):
         )
 
     def forward(self, pixels, current, position, pose):
-        x, v = self.inputs(agents_channels_last(pixels), current, position, pose)
+        pixels = agents_channels_last(pixels) if self.channels_last else pixels
+        x, v = self.inputs(pixels, current, position, pose)
         return self.mlp(torch.cat([self.cnn(x), v], -1))
 
 

@@ -31,10 +31,14 @@ def _time(fn, reps: int) -> float:
 def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3) -> dict:
     """ms per SAC update of all 3 agents: one stacked update (pixels laid out channels-last over the agents'
     channels, as trained, and plain NCHW) vs a Python loop of 3 per-agent updates; alternated, best of two."""
-    from auv_torchrl.agents import networks
+    from auv_torchrl.agents.networks import StackedAgentNet
+
+    def set_layout(agents, channels_last: bool):
+        for m in agents.modules():
+            if isinstance(m, StackedAgentNet):
+                m.channels_last = channels_last
 
     out = {"agents": 3, "torch_threads": torch.get_num_threads()}
-    layout = networks.agents_channels_last
     for size, batch in ((s, b) for s in sizes for b in batches):
         spec = NetSpec(image_size=size)
         td = _fake_replay_batch(batch, size)
@@ -42,11 +46,9 @@ def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3) -> dict:
         loop = LoopSACAgents(spec, **HP)
         best = {}
         for _ in range(2):
-            networks.agents_channels_last = _identity
-            try:
-                t_nchw = _time(partial(stacked.update, td), reps)
-            finally:
-                networks.agents_channels_last = layout
+            set_layout(stacked, False)
+            t_nchw = _time(partial(stacked.update, td), reps)
+            set_layout(stacked, True)
             t_stack = _time(partial(stacked.update, td), reps)
             t_loop = _time(partial(loop.update, td), reps)
             for k, v in (("stacked_ms", t_stack), ("stacked_nchw_ms", t_nchw), ("loop_ms", t_loop)):
@@ -55,10 +57,6 @@ def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3) -> dict:
             "loop_over_stacked": round(best["loop_ms"] / best["stacked_ms"], 2)
         }
     return out
-
-
-def _identity(x):
-    return x
 
 
 def bench_collector(frames: int = 600, size: int = 32, workers=(1, 2)) -> dict:

@@ -47,6 +47,16 @@ def test_agents_channels_last_layout(shape):
     assert y.stride()[-4:] == (c, 1, w * n * c, n * c)
 
 
+def test_stacked_net_layouts_compute_the_same_function():
+    torch.manual_seed(0)
+    net = StackedAgentNet(3, 16)
+    px = torch.randint(0, 256, (4, 3, 3, 16, 16), dtype=torch.uint8)
+    vec = [torch.randn(4, 3, 3) for _ in range(3)]
+    a = net(px, *vec)
+    net.channels_last = False  # plain NCHW into the grouped convolution (auv-bench's comparison)
+    torch.testing.assert_close(net(px, *vec), a, rtol=1e-5, atol=1e-5)
+
+
 def test_stacked_losses_and_updates_equal_per_agent_loop(rollout):
     torch.manual_seed(1)
     spec = NetSpec(image_size=16)

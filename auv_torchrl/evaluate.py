@@ -144,6 +144,7 @@ def run(cfg: DictConfig, run_dir: str | None = None, explicit: list[str] | None 
         "route_seeds": "held-out",
         "per_agent": stats["per_agent"],
         "mean_success_rate": stats["mean_success_rate"],
+        "end_reasons": stats["end_reasons"],
         "config": OmegaConf.to_container(cfg, resolve=True),
         "episode_example": stats.get("episode_example"),
     }

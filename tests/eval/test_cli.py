@@ -90,13 +90,15 @@ def test_auv_eval_end_to_end_writes_contract_json(tmp_path):
     assert result["seed"] == 3 and result["config"]["env"]["camera"]["size"] == 16
     n = len(result["per_agent"])
     assert n == result["config"]["env"]["n_agents"]
-    for agent in result["per_agent"]:
+    for agent, ends in zip(result["per_agent"], result["end_reasons"], strict=True):
         assert 0 < agent["mean_steps"] <= 40
+        assert sum(ends[k] for k in ("success", "collision", "lost", "timeout")) == 2 and ends["running"] == 0
+        assert ends["success"] == round(2 * agent["success_rate"]) and ends["collision"] == agent["collisions"]
     ex = result["episode_example"]
     assert len(ex["agents"]) == n and len(ex["route"]) >= 2
     assert all(len(p) == 3 for p in ex["route"]) and all(len(p) == 3 for p in ex["agents"][0])
     assert json.loads((tmp_path / "run" / "eval.json").read_text()) == result
-    assert "success" in proc.stdout and "mean_success" in proc.stdout
+    assert "success" in proc.stdout and "mean_success" in proc.stdout and "t-out" in proc.stdout
 
 
 def _saved_policy(path, image_size=16):

@@ -106,9 +106,14 @@ eval_checkpoint() {
 # eval_all: stdin lines "JOB_DIR INTENSITY OUT_JSON", EVAL_JOBS of them at once, each logged beside its
 # OUT_JSON (OUT.log, whose table is printed when it ends); a failed one names its log and fails the sweep
 eval_all() {
+  local jobs="${EVAL_JOBS:-1}" cores
+  cores="$(nproc)"
   export -f eval_checkpoint job_field job_env_overrides
   export BIN PY EPISODES
-  xargs -P "${EVAL_JOBS:-1}" -L 1 bash -c 'set -euo pipefail; log="${3%.json}.log"
+  # torch's threads per evaluation: the cores shared out (two 2-thread evaluations on 2 cores spin on each
+  # other: 0.25 and 0.5 m/s took >13 min side by side against ~5 min for one with a core to itself)
+  export OMP_NUM_THREADS="${OMP_NUM_THREADS:-$(( cores > jobs ? cores / jobs : 1 ))}"
+  xargs -P "$jobs" -L 1 bash -c 'set -euo pipefail; log="${3%.json}.log"
     if eval_checkpoint "$@" > "$log" 2>&1; then tail -n 8 "$log"
     else echo "launch: evaluation of $1 at $2 m/s failed (see $log)" >&2; exit 1; fi' _
 }

@@ -93,7 +93,9 @@ def test_auv_eval_end_to_end_writes_contract_json(tmp_path):
     for agent, ends in zip(result["per_agent"], result["end_reasons"], strict=True):
         assert 0 < agent["mean_steps"] <= 40
         assert sum(ends[k] for k in ("success", "collision", "lost", "timeout")) == 2 and ends["running"] == 0
-        assert ends["success"] == round(2 * agent["success_rate"]) and ends["collision"] == agent["collisions"]
+        assert (
+            ends["success"] == round(2 * agent["success_rate"]) and ends["collision"] == agent["collisions"]
+        )
     ex = result["episode_example"]
     assert len(ex["agents"]) == n and len(ex["route"]) >= 2
     assert all(len(p) == 3 for p in ex["route"]) and all(len(p) == 3 for p in ex["agents"][0])

@@ -221,7 +221,8 @@ def inputs_markdown(tables: list[Table], base: Path | None) -> str:
 
 def end_reasons_markdown(tables: list[Table]) -> str | None:
     """How each AUV's episodes ended (collision / lost track / time-out, of all episodes; the rest are
-    successes), per policy and intensity, pooled over seeds; "n/a" where an input did not record it.
+    successes), per policy and intensity, pooled over seeds; "n/a" where an input did not record it, no rows
+    for a policy none of whose inputs did.
     None when no input records end reasons."""
     if not any(r.end_reasons for t in tables for r in t.results):
         return None
@@ -229,6 +230,8 @@ def end_reasons_markdown(tables: list[Table]) -> str | None:
     head = ["collision / lost / time-out"] + [f"{i:.2f} m/s" for i in cols]
     lines = [_row(head), _row(["---"] * len(head))]
     for t in tables:
+        if not any(r.end_reasons for r in t.results):
+            continue  # a policy none of whose inputs records them: no rows of n/a
         for a in range(t.n_agents):
             row = [f"{t.label} AUV{a + 1}"]
             for i in cols:

@@ -253,6 +253,11 @@ def test_end_reasons_section(tmp_path):
     rows = md_rows((out / "report.md").read_text(), "## How the episodes ended")
     assert rows["los AUV1"] == ["0 / 30 / 0 of 150", "2 / 3 / 4 of 150", "n/a", "n/a"]
     assert rows["los AUV3"][:2] == ["5 / 5 / 5 of 150", "10 / 20 / 30 of 150"]
+    # a policy without end reasons in any of its inputs gets no rows
+    write(run / "random_i0.25" / "eval.json", eval_json("random", 0.25, [0, 0, 0], seed=0))
+    assert main([str(run), "--out", str(out)]) == 0
+    rows = md_rows((out / "report.md").read_text(), "## How the episodes ended")
+    assert "los AUV1" in rows and not any(name.startswith("random") for name in rows)
     # without end reasons in any input, no section
     assert main([str(run / "los_i0.75"), "--out", str(tmp_path / "rep2")]) == 0
     assert "How the episodes ended" not in (tmp_path / "rep2" / "report.md").read_text()

@@ -110,8 +110,8 @@ eval_all() {
   cores="$(nproc)"
   export -f eval_checkpoint job_field job_env_overrides
   export BIN PY EPISODES
-  # torch's threads per evaluation: the cores shared out (two 2-thread evaluations on 2 cores spin on each
-  # other: 0.25 and 0.5 m/s took >13 min side by side against ~5 min for one with a core to itself)
+  # torch's threads per evaluation: the cores shared out (two 2-thread evaluations side by side on 2 cores
+  # spin on each other: 1803 s for 150 episodes against 202 s with one thread each, docs/PERFORMANCE.md)
   export OMP_NUM_THREADS="${OMP_NUM_THREADS:-$(( cores > jobs ? cores / jobs : 1 ))}"
   xargs -P "$jobs" -L 1 bash -c 'set -euo pipefail; log="${3%.json}.log"
     if eval_checkpoint "$@" > "$log" 2>&1; then tail -n 8 "$log"

@@ -102,7 +102,7 @@ class AUVPipelineEnv(EnvBase):
 
     def _step_proc_data(self, next_tensordict):
         """EnvBase's version reshapes the rewards and fills in missing done keys: `_pack` already writes every
-        done key and the reward in their spec shapes (tested equal), so it is skipped (~10% of the wrapper)."""
+        done key and the reward in their spec shapes (tested equal), so it is skipped (~28 us a step)."""
         return next_tensordict
 
     def _pack(self, ts, reset: bool) -> TensorDict:

@@ -194,7 +194,8 @@ def evaluate_policy(
     """Play `episodes` episodes (episode k after env.set_seed(seed + k)) and return the eval dict.
 
     The dict holds "episodes", "seed", "per_agent", "mean_success_rate", "end_reasons" (per agent: episodes
-    ended by success / collision / lost / timeout) and, with record_example, "episode_example" (episode 0's route and AUV tracks). auv-eval adds "policy" and "intensity".
+    ended by success / collision / lost / timeout) and, with record_example, "episode_example" (episode 0's
+    route and AUV tracks). auv-eval adds "policy" and "intensity".
     `frames`, if a list, receives episode 0's camera images (one [H, N*W, 3] tile per step).
     """
     if int(episodes) < 1:

@@ -233,7 +233,8 @@ class PipelineTask(composer.Task):
         data = physics.data.ptr
         t = self.cfg.thresholds
         s, lat, heading = self.route.project(pos[:, :2])
-        progress = np.clip(s / self.route.length, 0.0, 1.0)
+        frac = s / self.route.length
+        progress = np.clip(frac, 0.0, 1.0)
         vertical = pos[:, 2] - self.pipe_top
         vert_err = vertical - self.cfg.standoff
         lat_err = lat - self.offsets
@@ -262,7 +263,7 @@ class PipelineTask(composer.Task):
             ("progress", progress),
             ("path_heading", heading),
             ("distance_to_target", dist),
-            ("route_fraction", np.minimum(s / self.route.length, 1.0)),
+            ("route_fraction", np.minimum(frac, 1.0)),
         ):
             status[key] = np.where(live, val, prev[key]) if key in prev else val
         cur = self.field.velocity(float(data.time), pos)

@@ -19,7 +19,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 import hydra  # noqa: E402
-from omegaconf import DictConfig, OmegaConf  # noqa: E402
+from omegaconf import DictConfig, OmegaConf, open_dict  # noqa: E402
 
 from auv_torchrl.config import CONF_DIR, register_configs  # noqa: E402
 from auv_torchrl.errors import AUVTorchRLError, CheckpointError, ConfigError  # noqa: E402
@@ -27,8 +27,9 @@ from auv_torchrl.errors import AUVTorchRLError, CheckpointError, ConfigError  # 
 POLICY_CHOICES = ("random", "los", "checkpoint")
 RUN_DIR_FILE = "eval.json"
 # `checkpoint=PATH` on the command line: conf/checkpoint/ is also a config group (training's), so Hydra would
-# read it as a group choice; main() takes the argument out and _app sets cfg.checkpoint from it.
-_CHECKPOINT_ARG: list[str | None] = []
+# read it as a group choice; main() passes it on as `+_checkpoint=PATH` (a sweep `a,b` stays a sweep) and
+# _app moves it to cfg.checkpoint.
+CHECKPOINT_ARG_KEY = "_checkpoint"
 
 
 def check_config(cfg: DictConfig) -> None:
@@ -167,8 +168,10 @@ register_configs()
 def _app(cfg: DictConfig) -> None:
     from hydra.core.hydra_config import HydraConfig
 
-    if _CHECKPOINT_ARG:
-        cfg.checkpoint = _CHECKPOINT_ARG[-1]
+    if CHECKPOINT_ARG_KEY in cfg:
+        with open_dict(cfg):
+            value = cfg.pop(CHECKPOINT_ARG_KEY)
+        cfg.checkpoint = None if value in (None, "", "null") else str(value)
     try:
         run(cfg, HydraConfig.get().runtime.output_dir, explicit=list(HydraConfig.get().overrides.task))
     except AUVTorchRLError as exc:
@@ -182,19 +185,27 @@ def _precheck(argv: list[str]) -> None:
     precheck_overrides(argv, "evaluate", "auv-eval")
 
 
-def _take_checkpoint_arg(argv: list[str]) -> list[str]:
-    rest = []
+def _rewrite_checkpoint_arg(argv: list[str]) -> list[str]:
+    """`checkpoint=V` -> `+_checkpoint=V` (the last one given wins); V is quoted when Hydra cannot parse it."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    rest, value = [], None
     for arg in argv:
         if arg.startswith("checkpoint="):
-            value = arg.split("=", 1)[1].strip("'\"")
-            _CHECKPOINT_ARG.append(None if value in ("", "null") else value)
+            value = arg.split("=", 1)[1]
         else:
             rest.append(arg)
-    return rest
+    if value is None:
+        return rest
+    try:
+        OverridesParser.create().parse_override(f"{CHECKPOINT_ARG_KEY}={value}")
+    except Exception:  # a path Hydra's grammar rejects (spaces, brackets): one quoted string
+        value = "'" + value.strip("'\"").replace("\\", "\\\\").replace("'", "\\'") + "'"
+    return [*rest, f"+{CHECKPOINT_ARG_KEY}={value}"]
 
 
 def main() -> None:
-    sys.argv = [sys.argv[0], *_take_checkpoint_arg(sys.argv[1:])]
+    sys.argv = [sys.argv[0], *_rewrite_checkpoint_arg(sys.argv[1:])]
     _precheck(sys.argv[1:])
     _app()
 

@@ -10,7 +10,7 @@ import pytest
 
 from auv_torchrl.config import compose
 from auv_torchrl.errors import CheckpointError, ConfigError
-from auv_torchrl.evaluate import _precheck, run
+from auv_torchrl.evaluate import CHECKPOINT_ARG_KEY, _precheck, _rewrite_checkpoint_arg, run
 from auv_torchrl.evaluation import check_result
 
 REPO = Path(__file__).resolve().parents[2]
@@ -163,3 +163,36 @@ def test_checkpoint_env_shape_comes_from_the_checkpoint(tmp_path):
     cfg.checkpoint = str(ckpt)
     with pytest.raises(CheckpointError, match="camera.size=16"):  # an explicit size is kept, and named
         run(cfg, explicit=["env.camera.size=32", *rest])
+
+
+@pytest.mark.parametrize(
+    "path", ["runs/a/policy.pt", "/tmp/with space/policy.pt", "runs/x=[1]/p.pt", "it's/p.pt"]
+)
+def test_checkpoint_arg_reaches_hydra_as_the_same_path(path):
+    """`checkpoint=PATH` becomes `+_checkpoint=PATH`; a path Hydra's grammar rejects is quoted, not mangled."""
+    args = _rewrite_checkpoint_arg(["policy=checkpoint", "checkpoint=old.pt", f"checkpoint={path}"])
+    assert args[0] == "policy=checkpoint" and len(args) == 2  # the last checkpoint= wins
+    cfg = compose(args, config_name="evaluate")
+    assert cfg[CHECKPOINT_ARG_KEY] == path
+
+
+@pytest.mark.slow
+def test_multirun_sweeps_checkpoints(tmp_path):
+    """`auv-eval -m checkpoint=a,b`: one evaluation per checkpoint, each JSON naming its own."""
+    ckpts = [str(_saved_policy(tmp_path / name / "policy.pt")) for name in ("a", "b")]
+    proc = _auv_eval(
+        [
+            "-m",
+            "policy=checkpoint",
+            f"checkpoint={','.join(ckpts)}",
+            "eval.episodes=1",
+            f"hydra.sweep.dir={tmp_path / 'sweep'}",
+            *TINY,
+        ],
+        tmp_path,
+        script=True,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    outs = sorted((tmp_path / "sweep").glob("*/eval.json"))
+    assert [json.loads(p.read_text())["config"]["checkpoint"] for p in outs] == ckpts
+    assert all(CHECKPOINT_ARG_KEY not in json.loads(p.read_text())["config"] for p in outs)

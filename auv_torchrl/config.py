@@ -41,6 +41,7 @@ class TrainConfig:
     seed: int = 0
     device: str = "cpu"
     resume: str | None = None
+    init_from: str | None = None  # a fresh run starts from this run's agents (warm start, curriculum)
     env: EnvConfig = MISSING
     current: CurrentConfig = MISSING
     algo: AlgoConfig = MISSING

@@ -3,6 +3,7 @@
 auv-train                                  # defaults (make train)
 auv-train algo=vhm_sac_paper logger=wandb  # the letter's literal values, wandb offline
 auv-train resume=RUN_DIR                   # continue a run from its last checkpoint
+auv-train init_from=RUN_DIR current.intensity=1.0   # a new run starting from that run's agents
 """
 
 from __future__ import annotations

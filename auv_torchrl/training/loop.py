@@ -122,15 +122,17 @@ def _train_episode_success(batch) -> float | None:
 def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None = None) -> dict:
     """Run (or continue from `resume_path`, a checkpoint or rotation dir) one training job in `run_dir`."""
     check_config(cfg)
-    run_dir = Path(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(int(cfg.collector.torch_threads))
     torch.manual_seed(int(cfg.seed))
+    agents = make_agents(cfg)
+    if resume_path is None and cfg.get("init_from"):  # before the run dir exists: a bad one leaves nothing
+        load_init_agents(agents, cfg.init_from)
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
     cfg_container = OmegaConf.to_container(cfg, resolve=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     ckpt_dir = run_dir / "checkpoints"
 
-    agents = make_agents(cfg)
     scratch = Path(cfg.buffer.scratch_dir or run_dir / "replay")
     if scratch.exists():  # a previous (killed) process's memmaps: the checkpoint holds the buffer to restore
         shutil.rmtree(scratch)
@@ -360,4 +362,24 @@ def resolve_resume(path: str | Path) -> Path:
     raise CheckpointError(f"no checkpoint found to resume from at {p} (expected {p / 'checkpoints'})")
 
 
-__all__ = ["train", "resolve_resume", "make_agents", "net_spec", "asdict", "build_env"]
+def load_init_agents(agents, path: str | Path) -> Path:
+    """Load another run's agents (networks, target critics, temperatures) into `agents`; optimizers, replay
+    and counters stay fresh. `path`: a run dir, its checkpoints/ or one checkpoint. Returns the checkpoint."""
+    ckpt = resolve_resume(path)
+    try:
+        state = Checkpoint.read_component(ckpt, "agents")
+    except Exception as exc:
+        raise CheckpointError(f"init_from: cannot read the agents of {ckpt}: {exc}") from None
+    try:
+        agents.load_state_dict(state)
+    except RuntimeError as exc:  # missing keys or other shapes: another camera size, AUV count or model
+        first = str(exc).strip().splitlines()
+        detail = "; ".join(line.strip() for line in first[1:3]) or first[0]
+        raise CheckpointError(
+            f"init_from: the agents of {ckpt} do not fit this run's networks "
+            f"(env.camera.size, env.n_agents and model.* must match): {detail}"
+        ) from None
+    return ckpt
+
+
+__all__ = ["train", "resolve_resume", "load_init_agents", "make_agents", "net_spec", "asdict", "build_env"]

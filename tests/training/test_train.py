@@ -283,3 +283,32 @@ def test_sigkill_loses_at_most_one_checkpoint_interval_and_resume_restores(tmp_p
     assert proc.returncode == 0, proc.stderr[-3000:]
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["frames"] == 1200 and summary["updates"] > saved["updates"]
+
+
+def test_init_from_loads_another_runs_agents(tiny_run):
+    """init_from: the networks, target critics and temperatures of the run's newest checkpoint, exactly."""
+    from torchrl.checkpoint import Checkpoint
+
+    from auv_torchrl.training.loop import load_init_agents, make_agents, resolve_resume
+
+    run_dir, _ = tiny_run
+    cfg = compose_tiny()
+    saved = Checkpoint.read_component(resolve_resume(run_dir), "agents")
+    agents = make_agents(cfg)
+    fresh = {k: v.clone() for k, v in agents.state_dict().items()}
+    assert load_init_agents(agents, run_dir) == resolve_resume(run_dir)
+    loaded = agents.state_dict()
+    assert loaded.keys() == saved.keys()
+    assert all(torch.equal(loaded[k], saved[k]) for k in saved)
+    assert any(not torch.equal(fresh[k], saved[k]) for k in saved)  # training changed them: not a no-op
+
+
+def test_init_from_bad_checkpoint_is_named_before_the_run_dir(tiny_run, tmp_path):
+    from auv_torchrl.training.loop import train
+
+    run_dir, _ = tiny_run
+    with pytest.raises(CheckpointError, match="do not fit this run's networks"):
+        train(compose_tiny(["env.camera.size=32", f"init_from={run_dir}"]), tmp_path / "a")
+    with pytest.raises(CheckpointError, match="no checkpoint found"):
+        train(compose_tiny([f"init_from={tmp_path / 'missing'}"]), tmp_path / "b")
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()

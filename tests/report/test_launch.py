@@ -63,3 +63,20 @@ def test_unknown_launcher_is_named(tmp_path):
         text=True,
     )
     assert r.returncode == 2 and "unknown LAUNCHER=nope" in r.stderr
+
+
+def test_eval_all_failure_names_its_log_in_a_new_folder(tmp_path):
+    """eval_all creates each OUT_JSON's folder for its log; a job that cannot be evaluated is named with it."""
+    import sys
+
+    job, out = tmp_path / "job", tmp_path / "new" / "deep" / "eval.json"
+    job.mkdir()  # no .hydra/config.yaml: not a training run
+    r = subprocess.run(
+        ["bash", "-c", f'source "{REPO}/launch/common.sh"; echo "{job} 0.5 {out}" | eval_all'],
+        env={"PATH": "/usr/bin:/bin", "BIN": str(Path(sys.executable).parent)},
+        capture_output=True,
+        text=True,
+    )
+    log = out.with_suffix(".log")
+    assert r.returncode != 0 and f"evaluation of {job} at 0.5 m/s failed (see {log})" in r.stderr
+    assert "config.yaml" in log.read_text() and not out.exists()

@@ -26,11 +26,15 @@ register_configs()
 def run(cfg: DictConfig, run_dir: str) -> dict:
     from torchrl.checkpoint import resume_config
 
+    from auv_torchrl.errors import CheckpointError
     from auv_torchrl.training.loop import resolve_resume, train
     from auv_torchrl.training.validate import check_config
 
     if cfg.resume:
-        ckpt = resolve_resume(cfg.resume)
+        try:
+            ckpt = resolve_resume(cfg.resume)
+        except CheckpointError as exc:
+            raise CheckpointError(f"resume: {exc}") from None
         overrides = [o for o in _task_overrides() if not o.startswith("resume=")]
         resumed = resume_config(cfg, ckpt, overrides=overrides)
         resumed.resume = cfg.resume

@@ -359,13 +359,16 @@ def resolve_resume(path: str | Path) -> Path:
         except Exception as exc:
             raise CheckpointError(f"checkpoint {newest} is corrupt: {exc}") from None
         return newest
-    raise CheckpointError(f"no checkpoint found to resume from at {p} (expected {p / 'checkpoints'})")
+    raise CheckpointError(f"no checkpoint found at {p} (expected {p / 'checkpoints'})")
 
 
 def load_init_agents(agents, path: str | Path) -> Path:
     """Load another run's agents (networks, target critics, temperatures) into `agents`; optimizers, replay
     and counters stay fresh. `path`: a run dir, its checkpoints/ or one checkpoint. Returns the checkpoint."""
-    ckpt = resolve_resume(path)
+    try:
+        ckpt = resolve_resume(path)
+    except CheckpointError as exc:
+        raise CheckpointError(f"init_from: {exc}") from None
     try:
         state = Checkpoint.read_component(ckpt, "agents")
     except Exception as exc:

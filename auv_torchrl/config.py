@@ -58,6 +58,7 @@ class EvaluateConfig:
     seed: int = 0
     policy: str = "los"  # random | los | checkpoint
     checkpoint: str | None = None
+    label: str | None = None  # auv-report's row group for this result; None: from the policy and its run
     env: EnvConfig = MISSING
     current: CurrentConfig = MISSING
     eval: EvalConfig = field(default_factory=EvalConfig)

@@ -139,6 +139,7 @@ def run(cfg: DictConfig, run_dir: str | None = None, explicit: list[str] | None 
         env.close()
     result = {
         "policy": str(cfg.policy),
+        "label": None if cfg.get("label") is None else str(cfg.label),
         "intensity": None if cfg.current.intensity is None else float(cfg.current.intensity),
         "episodes": stats["episodes"],
         "seed": int(cfg.seed),

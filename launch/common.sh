@@ -14,6 +14,8 @@
 #   BASELINES    1: also evaluate los and random the same way       default 1
 #   REPORT       1: run auv-report on the sweep at the end          default 1
 #   VIDEO        1: auv-report --video (one episode, overview camera) default 0
+#   EVAL_LABEL   auv-eval label=... of every checkpoint evaluation (auv-report's row group; empty: from the
+#                run: sac, sac-robust or sac-curriculum)                             default empty
 #   EVAL_JOBS    checkpoint evaluations at once (one a core is right: an episode is single-threaded work)
 #                                                                   default 1
 # Arguments after the script name are extra overrides for auv-train (algo=vhm_sac_paper, env.camera.size=32,
@@ -39,6 +41,7 @@ REPORT="${REPORT:-1}"
 VIDEO="${VIDEO:-0}"
 TRAIN_EVAL_EPISODES="${TRAIN_EVAL_EPISODES:-}"
 EVAL_EVERY="${EVAL_EVERY:-}"
+EVAL_LABEL="${EVAL_LABEL:-}"
 
 TRAIN_ARGS=("$@")
 
@@ -55,7 +58,7 @@ esac
 parallel_train() {
   mkdir -p "$SWEEP_DIR/train"
   export BIN SWEEP_DIR
-  xargs -P "${AUV_N_JOBS:-2}" -L 1 bash -c 'sub="$1"; shift
+  xargs -r -P "${AUV_N_JOBS:-2}" -L 1 bash -c 'sub="$1"; shift
     "$BIN/auv-train" "$@" "hydra.run.dir=$SWEEP_DIR/train/$sub" > "$SWEEP_DIR/train/$sub.log" 2>&1 \
       || { echo "launch: training job $sub failed (see $SWEEP_DIR/train/$sub.log)" >&2; exit 1; }' _
 }
@@ -99,7 +102,8 @@ eval_checkpoint() {
   seed="$(job_field "$job" seed)"
   mapfile -t jobenv < <(job_env_overrides "$job")
   "$BIN/auv-eval" policy=checkpoint "checkpoint=$job/policy.pt" "seed=$seed" "${jobenv[@]}" \
-    "current.intensity=$inten" current.intensity_range=null "eval.episodes=$EPISODES" "eval.output=$out" \
+    ${EVAL_LABEL:+"label=$EVAL_LABEL"} "current.intensity=$inten" current.intensity_range=null \
+    "eval.episodes=$EPISODES" "eval.output=$out" \
     "hydra.run.dir=$(dirname "$out")/.eval_$(basename "$out" .json)"
 }
 
@@ -109,11 +113,11 @@ eval_all() {
   local jobs="${EVAL_JOBS:-1}" cores
   cores="$(nproc)"
   export -f eval_checkpoint job_field job_env_overrides
-  export BIN PY EPISODES
+  export BIN PY EPISODES EVAL_LABEL
   # torch's threads per evaluation: the cores shared out (two 2-thread evaluations side by side on 2 cores
   # spin on each other: 1803 s for 150 episodes against 202 s with one thread each, docs/PERFORMANCE.md)
   export OMP_NUM_THREADS="${OMP_NUM_THREADS:-$(( cores > jobs ? cores / jobs : 1 ))}"
-  xargs -P "$jobs" -L 1 bash -c 'set -euo pipefail; log="${3%.json}.log"; mkdir -p "$(dirname "$3")"
+  xargs -r -P "$jobs" -L 1 bash -c 'set -euo pipefail; log="${3%.json}.log"; mkdir -p "$(dirname "$3")"
     if eval_checkpoint "$@" > "$log" 2>&1; then tail -n 8 "$log"
     else echo "launch: evaluation of $1 at $2 m/s failed (see $log)" >&2; exit 1; fi' _
 }

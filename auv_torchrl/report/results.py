@@ -116,6 +116,9 @@ def parse_eval(path: Path, data: Any, curve_point: bool = False) -> EvalResult:
     policy, intensity, episodes = data["policy"], data["intensity"], data["episodes"]
     if not isinstance(policy, str) or not policy:
         raise _bad(path, "policy must be a non-empty string")
+    label = data.get("label")
+    if label is not None and (not isinstance(label, str) or not label):
+        raise _bad(path, f"label must be a non-empty string or null, got {label!r}")
     rng = None
     if intensity is None and curve_point:  # the training-time evaluator of a domain-randomised run
         rng, intensity = [], 0.0
@@ -165,7 +168,7 @@ def parse_eval(path: Path, data: Any, curve_point: bool = False) -> EvalResult:
     return EvalResult(
         path=path,
         policy=policy,
-        label=policy,
+        label=label or policy,
         intensity=float(intensity),
         episodes=episodes,
         seed=seed,
@@ -226,13 +229,19 @@ def _checkpoint_run(data: dict[str, Any]) -> tuple[Path, dict[str, Any]] | None:
     return None
 
 
-def label_of(policy: str, train_cfg: dict[str, Any] | None) -> str:
-    """Row-group label: baselines keep their name; trained policies are "sac" or "sac-robust"."""
+def label_of(policy: str, train_cfg: dict[str, Any] | None, label: str | None = None) -> str:
+    """Row-group label: the evaluation's own `label` (auv-eval label=...) if it has one; baselines keep their
+    name; a trained policy is "sac-robust" (domain-randomised), "sac-curriculum" (warm-started, init_from)
+    or "sac"."""
+    if label:
+        return label
     if policy in BASELINES:
         return policy
     if policy == "checkpoint" or train_cfg is not None:
-        cur = (train_cfg or {}).get("current") or {}
-        return "sac-robust" if cur.get("intensity_range") else "sac"
+        cfg = train_cfg or {}
+        if (cfg.get("current") or {}).get("intensity_range"):
+            return "sac-robust"
+        return "sac-curriculum" if cfg.get("init_from") else "sac"
     return policy
 
 
@@ -292,14 +301,14 @@ def collect(paths: list[str | Path], exclude: list[Path] = ()) -> Inputs:
                 run = f.parent.parent
                 res.frames = int(step.group(1))
                 res.run_dir, res.train_cfg = run, load_train_config(run)
-                res.label = label_of(res.policy, res.train_cfg)
+                res.label = label_of(res.policy, res.train_cfg, data.get("label"))
                 runs.setdefault(run, res.train_cfg)
                 curves.setdefault(run, []).append(res)
             else:
                 res.run_dir, res.train_cfg = _train_dir_of(f, root)
                 if res.train_cfg is None:
                     res.run_dir, res.train_cfg = _checkpoint_run(data) or (res.run_dir, None)
-                res.label = label_of(res.policy, res.train_cfg)
+                res.label = label_of(res.policy, res.train_cfg, data.get("label"))
                 results.append(res)
             found += 1
         if found == 0:

@@ -87,6 +87,7 @@ def test_auv_eval_end_to_end_writes_contract_json(tmp_path):
     result = json.loads(out.read_text())
     check_result(result)
     assert result["policy"] == "los" and result["episodes"] == 2 and result["intensity"] == 0.25
+    assert result["label"] is None  # label=...: auv-report's row group (tests/report)
     assert result["seed"] == 3 and result["config"]["env"]["camera"]["size"] == 16
     n = len(result["per_agent"])
     assert n == result["config"]["env"]["n_agents"]
@@ -114,13 +115,14 @@ def _saved_policy(path, image_size=16):
 def test_checkpoint_policy_in_process(tmp_path):
     ckpt = _saved_policy(tmp_path / "run" / "policy.pt")
     cfg = compose(
-        ["policy=checkpoint", "eval.episodes=1", f"eval.output={tmp_path / 'c.json'}", *TINY],
+        ["policy=checkpoint", "eval.episodes=1", "label=sac-x", f"eval.output={tmp_path / 'c.json'}", *TINY],
         config_name="evaluate",
     )
     cfg.checkpoint = str(ckpt)
     result = run(cfg)
     check_result(result)
     assert result["policy"] == "checkpoint" and result["config"]["checkpoint"] == str(ckpt)
+    assert result["label"] == "sac-x" and json.loads((tmp_path / "c.json").read_text())["label"] == "sac-x"
     (tmp_path / "bad.pt").write_bytes(b"not a policy")
     cfg.checkpoint = str(tmp_path / "bad.pt")
     with pytest.raises(CheckpointError, match="bad.pt"):

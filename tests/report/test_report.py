@@ -180,6 +180,8 @@ def test_dir_without_eval_results(tmp_path, capsys):
         (lambda d: d.update(mean_success_rate=0.5), ["mean_success_rate"]),
         (lambda d: d.update(episode_example={"route": [[0, 0]], "agents": []}), ["episode_example"]),
         (lambda d: d.update(end_reasons=[{"success": 1}] * 3), ["end_reasons[0] must count"]),
+        (lambda d: d.update(label=""), ["label must be a non-empty string or null"]),
+        (lambda d: d.update(label=3), ["label must be a non-empty string or null, got 3"]),
         (
             lambda d: d.update(end_reasons=[{"success": 0, "collision": 0, "lost": 0, "timeout": 0}] * 3),
             ["end_reasons[0]", "disagrees with 144 successes of 150"],
@@ -234,6 +236,26 @@ def test_robust_policy_is_its_own_row_group(tmp_path):
     rows = md_rows(text, "## sac-robust (policy")
     assert rows["AUV1"][3] == cell_text(LOS[1.0][0], 150)
     assert "learning_curve.png`: not drawn" in text
+
+
+def test_warm_started_runs_and_labelled_evals_are_their_own_row_groups(tmp_path):
+    """A run with init_from is sac-curriculum; an eval JSON's own label wins over what its run would give."""
+    sweep = make_sweep(tmp_path / "sweep", curves=False)
+    warm = tmp_path / "cur" / "i1.0_s0"
+    write(warm / ".hydra" / "config.yaml", yaml.safe_dump({**train_cfg(1.0, 0), "init_from": "/x/i0.5_s0"}))
+    write(warm / "eval.json", eval_json("checkpoint", 1.0, LOS[1.0], seed=0))
+    base = tmp_path / "cur" / "base_s0" / "eval.json"  # a from-scratch run's eval, labelled by the launcher
+    write(base, {**eval_json("checkpoint", 0.5, LOS[0.5], seed=0), "label": "sac-curriculum"})
+    out = tmp_path / "rep"
+    assert main([str(sweep), str(tmp_path / "cur"), "--out", str(out)]) == 0
+    text = (out / "report.md").read_text()
+    rows = md_rows(text, "## sac-curriculum (policy")
+    assert rows["AUV2"][3] == cell_text(LOS[1.0][1], 150) and rows["AUV2"][1] == cell_text(LOS[0.5][1], 150)
+    assert rows["AUV2"][0] == rows["AUV2"][2] == "n/a"
+    sac = md_rows(text, "## sac beside the letter")
+    assert sac["AUV1"][2] == cell_text(
+        SAC[(0.5, 0)][0] + SAC[(0.5, 1)][0], 300, [SAC[(0.5, s)][0] / 150 for s in (0, 1)]
+    )
 
 
 def test_end_reasons_section(tmp_path):

@@ -45,7 +45,7 @@ def test_slurm_config_is_documented_yaml_for_submitit():
         _compose(["hydra/launcher=slurm"])
 
 
-@pytest.mark.parametrize("script", ["table1.sh", "robust.sh", "common.sh"])
+@pytest.mark.parametrize("script", ["table1.sh", "robust.sh", "curriculum.sh", "common.sh"])
 def test_launch_scripts_parse(script):
     assert subprocess.run(["bash", "-n", str(REPO / "launch" / script)]).returncode == 0
 
@@ -63,6 +63,48 @@ def test_unknown_launcher_is_named(tmp_path):
         text=True,
     )
     assert r.returncode == 2 and "unknown LAUNCHER=nope" in r.stderr
+
+
+@pytest.mark.parametrize(
+    ("env", "message"),
+    [
+        ({"INTENSITIES": "0.25,1.0"}, "BASE=0.5 is not among INTENSITIES=0.25,1.0"),
+        ({"FRAMES": "1000"}, "FRAMES is not used here; set BASE_FRAMES and STEP_FRAMES"),
+        ({"LAUNCHER": "slurm"}, "LAUNCHER=slurm is not supported"),
+        ({"BASE_RUN": "/nonexistent/run"}, "BASE_RUN=/nonexistent/run has no policy.pt"),
+        ({"BASE_RUN": "/nonexistent/run", "SEEDS": "0,1"}, "BASE_RUN is one run: give one seed"),
+    ],
+)
+def test_curriculum_bad_settings_are_named_before_anything_runs(tmp_path, env, message):
+    import sys
+
+    sweep = tmp_path / "s"
+    r = subprocess.run(
+        ["bash", str(REPO / "launch" / "curriculum.sh")],
+        env={
+            "PATH": "/usr/bin:/bin",
+            "SWEEP_DIR": str(sweep),
+            "BIN": str(Path(sys.executable).parent),
+            **env,
+        },
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2 and message in r.stderr, r.stderr
+    assert not sweep.exists()
+
+
+def test_eval_all_with_nothing_to_do_succeeds(tmp_path):
+    """A rerun whose evaluations all exist hands eval_all no line: nothing runs, nothing fails."""
+    import sys
+
+    r = subprocess.run(
+        ["bash", "-c", f'source "{REPO}/launch/common.sh"; : | eval_all && echo ok'],
+        env={"PATH": "/usr/bin:/bin", "BIN": str(Path(sys.executable).parent)},
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0 and r.stdout == "ok\n" and r.stderr == "", r.stderr
 
 
 def test_eval_all_failure_names_its_log_in_a_new_folder(tmp_path):

@@ -1,4 +1,4 @@
-"""A tiny Table 1 sweep and a tiny robust sweep, end to end: real training, auv-eval, auv-report (slow)."""
+"""Tiny Table 1, robust and curriculum sweeps, end to end: real training, auv-eval, auv-report (slow)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from pathlib import Path
 
 import imageio.v3 as iio
 import pytest
+import yaml
 from test_report import cell_text, md_rows
 
 REPO = Path(__file__).resolve().parents[2]
@@ -25,8 +26,8 @@ TINY = [  # a few hundred frames on a short episode: the pipeline runs, nothing 
 
 
 def _run(script, tmp_path, **env):
-    e = dict(os.environ, BIN=str(Path(sys.executable).parent), FRAMES="100", EPISODES="2",
-             TRAIN_EVAL_EPISODES="1", EVAL_EVERY="100", AUV_NO_PROGRESS="1", **env)  # fmt: skip
+    e = {**os.environ, "BIN": str(Path(sys.executable).parent), "FRAMES": "100", "EPISODES": "2",
+         "TRAIN_EVAL_EPISODES": "1", "EVAL_EVERY": "100", "AUV_NO_PROGRESS": "1", **env}  # fmt: skip
     r = subprocess.run(["bash", str(REPO / "launch" / script), *TINY], env=e, capture_output=True, text=True,
                        cwd=tmp_path, timeout=900)  # fmt: skip
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
@@ -79,3 +80,40 @@ def test_tiny_table1_and_robust_sweeps_end_to_end(tmp_path):
     assert robust_rows["Average"][1] == "n/a" and robust_rows["Average"][0] != "n/a"
     lc = iio.imread(out / "learning_curve.png")
     assert lc.shape[1] > lc.shape[0]  # one panel per (policy, intensity): 0.25, 1.0, domain-randomised
+
+
+@pytest.mark.slow
+def test_tiny_curriculum_end_to_end(tmp_path):
+    """Base run at 0.5 m/s, then 1.0 and 0.25 warm-started from it; a rerun keeps the stages; BASE_RUN reuses
+    a trained run as the base stage."""
+    sweep = tmp_path / "cur"
+    env = dict(SWEEP_DIR=str(sweep), INTENSITIES="0.25,0.5,1.0", BASE_FRAMES="100", STEP_FRAMES="100",
+               FRAMES="", BASELINES="0", EVAL_JOBS="2")  # fmt: skip
+    r = _run("curriculum.sh", tmp_path, **env)
+    train = sweep / "train"
+    assert sorted(p.name for p in train.iterdir() if p.is_dir()) == ["i0.25_s0", "i0.5_s0", "i1.0_s0"]
+    cfg = {
+        j: yaml.safe_load((train / j / ".hydra" / "config.yaml").read_text())
+        for j in ("i0.5_s0", "i1.0_s0", "i0.25_s0")
+    }
+    assert cfg["i0.5_s0"]["init_from"] is None and cfg["i0.5_s0"]["current"]["intensity"] == 0.5
+    for j in ("i1.0_s0", "i0.25_s0"):
+        assert Path(cfg[j]["init_from"]) == (train / "i0.5_s0").resolve()
+    text = (sweep / "report" / "report.md").read_text()
+    rows = md_rows(text, "## sac-curriculum beside the letter")
+    for col, j in ((0, "i0.25_s0"), (2, "i0.5_s0"), (6, "i1.0_s0")):
+        ev = json.loads((train / j / "eval.json").read_text())
+        assert ev["label"] == "sac-curriculum" and ev["episodes"] == 2
+        assert rows["AUV1"][col] == cell_text(round(ev["per_agent"][0]["success_rate"] * 2), 2)
+    assert rows["Average"][4] == "n/a"  # 0.75 m/s not in this curriculum
+    r = _run("curriculum.sh", tmp_path, **env)  # a rerun: every stage kept, nothing trained again
+    assert r.stdout.count("done, kept") == 3 and "curriculum: training" not in r.stdout
+
+    again = tmp_path / "again"
+    r = _run("curriculum.sh", tmp_path, SWEEP_DIR=str(again), INTENSITIES="0.5,0.75", STEP_FRAMES="100", FRAMES="",
+             BASE_RUN=str(train / "i0.5_s0"), BASELINES="0", REPORT="0")  # fmt: skip
+    assert sorted(p.name for p in (again / "train").iterdir() if p.is_dir()) == ["i0.75_s0"]
+    step = yaml.safe_load((again / "train" / "i0.75_s0" / ".hydra" / "config.yaml").read_text())
+    assert Path(step["init_from"]) == (train / "i0.5_s0").resolve()
+    base = json.loads((again / "base_s0" / "eval.json").read_text())
+    assert base["intensity"] == 0.5 and base["label"] == "sac-curriculum"

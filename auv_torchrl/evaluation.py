@@ -19,21 +19,9 @@ from tensordict import TensorDictBase
 from torchrl.envs.utils import step_mdp
 
 from auv_torchrl.errors import ConfigError
+from auv_torchrl.eval_schema import END_REASONS, PER_AGENT_KEYS, TOP_KEYS
 
 Z95 = 1.959963984540054  # two-sided 95% normal quantile
-
-PER_AGENT_KEYS = (
-    "success_rate",
-    "ci95",
-    "collisions",
-    "mean_vertical_error",
-    "mean_lateral_error",
-    "pipe_in_view",
-    "mean_steps",
-)
-TOP_KEYS = ("policy", "intensity", "episodes", "per_agent", "mean_success_rate")
-# how each AUV's episode ended (exactly one each): the optional "end_reasons" entry, one object per agent
-END_REASONS = ("success", "collision", "lost", "timeout")
 
 
 def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:

@@ -20,6 +20,7 @@ from typing import Any
 import yaml
 
 from auv_torchrl.errors import ReportError
+from auv_torchrl.eval_schema import END_REASONS, TOP_KEYS
 
 EVAL_KEYS = ("per_agent", "mean_success_rate")
 STEP_RE = re.compile(r"^step_(\d+)\.json$")
@@ -83,9 +84,6 @@ def _check_example(path: Path, ex: Any, n_agents: int) -> dict[str, Any]:
     return ex
 
 
-END_REASONS = ("success", "collision", "lost", "timeout")
-
-
 def _check_end_reasons(path: Path, ends: Any, successes: list[int], episodes: int) -> list[dict[str, int]]:
     if not isinstance(ends, list) or len(ends) != len(successes):
         raise _bad(path, f"end_reasons must hold one object per agent ({len(successes)})")
@@ -110,7 +108,7 @@ def parse_eval(path: Path, data: Any, curve_point: bool = False) -> EvalResult:
     null) of a domain-randomised run."""
     if not isinstance(data, dict):
         raise _bad(path, f"top level is {type(data).__name__}, expected an object")
-    for key in ("policy", "intensity", "episodes", "per_agent", "mean_success_rate"):
+    for key in TOP_KEYS:
         if key not in data:
             raise _bad(path, f"missing field {key!r}")
     policy, intensity, episodes = data["policy"], data["intensity"], data["episodes"]

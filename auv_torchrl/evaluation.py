@@ -115,9 +115,8 @@ def run_episode(
             stats["abs_vertical"] += np.where(alive, np.abs(_np(nxt, (*info, "vertical_error"))), 0.0)
             stats["abs_lateral"] += np.where(alive, np.abs(_np(nxt, (*info, "lateral_error"))), 0.0)
             stats["in_view"] += np.where(alive, _np(nxt, (*info, "pipe_in_view")).astype(float), 0.0)
-            stats["success"] |= alive & _np(nxt, (*info, "success")).astype(bool)
-            stats["collision"] |= alive & _np(nxt, (*info, "collision")).astype(bool)
-            stats["lost"] |= alive & _np(nxt, (*info, "lost")).astype(bool)
+            for flag in ("success", "collision", "lost"):
+                stats[flag] |= alive & _np(nxt, (*info, flag)).astype(bool)
             stats["timeout"] |= alive & _np(nxt, ("agents", "truncated")).astype(bool)
             if record:
                 pos = _np(nxt, ("agents", "observation", "position")).reshape(n, 3)

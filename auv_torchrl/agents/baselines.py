@@ -106,18 +106,16 @@ class LOSPolicy(TensorDictModuleBase):
         ]
         self.out_keys = [ACTION_KEY]
         # vehicle values not given: the sim's defaults (sim.config.EnvConfig), not a copy of them
-        sim = _vehicle_params(EnvConfig())
-        cruise_speed = sim["cruise_speed"] if cruise_speed is None else cruise_speed
-        sway_speed = sim["sway_speed"] if sway_speed is None else sway_speed
-        heave_speed = sim["heave_speed"] if heave_speed is None else heave_speed
-        control_dt = sim["control_dt"] if control_dt is None else control_dt
-        linear_damping = sim["linear_damping"] if linear_damping is None else linear_damping
-        quadratic_damping = sim["quadratic_damping"] if quadratic_damping is None else quadratic_damping
-        self.speeds = np.array([cruise_speed, sway_speed, heave_speed], dtype=float)
-        self.lin = np.asarray(linear_damping, dtype=float)
-        self.quad = np.asarray(quadratic_damping, dtype=float)
+        given = {"cruise_speed": cruise_speed, "sway_speed": sway_speed, "heave_speed": heave_speed,
+                 "control_dt": control_dt, "linear_damping": linear_damping,
+                 "quadratic_damping": quadratic_damping}  # fmt: skip
+        v = _vehicle_params(EnvConfig())
+        v.update({k: x for k, x in given.items() if x is not None})
+        self.speeds = np.array([v["cruise_speed"], v["sway_speed"], v["heave_speed"]], dtype=float)
+        self.lin = np.asarray(v["linear_damping"], dtype=float)
+        self.quad = np.asarray(v["quadratic_damping"], dtype=float)
         self.thrust = self.lin * self.speeds + self.quad * self.speeds**2  # per axis, as the sim's hydro
-        self.dt, self.lookahead, self.sigma = control_dt, lookahead, sigma
+        self.dt, self.lookahead, self.sigma = v["control_dt"], lookahead, sigma
         self.kp_v, self.ki_v, self.kd_v = kp_v, ki_v, kd_v
         self.y_int_max, self.jump = y_int_max, jump
         self.dtype = dtype

@@ -19,7 +19,7 @@
 #   EVAL_JOBS    checkpoint evaluations at once (one a core is right: an episode is single-threaded work)
 #                                                                   default 1
 # Arguments after the script name are extra overrides for auv-train (algo=vhm_sac_paper, env.camera.size=32,
-# ...). Every auv-eval gets the composed env and current groups of the training runs (.hydra/config.yaml),
+# ...). Every auv-eval gets the composed env and current groups of the training runs (job_config below),
 # so the evaluation env is the training env with only the intensity set.
 set -euo pipefail
 
@@ -72,18 +72,22 @@ train_common() {  # overrides every training job of a sweep gets
   printf '%s\n' "${out[@]}"
 }
 
+# a job's training config: its config.yaml (auv-train writes it at every start, a resume with overrides
+# included), else Hydra's .hydra/config.yaml
+job_config() { if [[ -f "$1/config.yaml" ]]; then echo "$1/config.yaml"; else echo "$1/.hydra/config.yaml"; fi; }
+
 job_field() {  # job_field JOB_DIR KEY: a value of the job's composed training config
   "$PY" -c 'import sys, yaml
-c = yaml.safe_load(open(sys.argv[1] + "/.hydra/config.yaml"))
+c = yaml.safe_load(open(sys.argv[1]))
 for k in sys.argv[2].split("."):
     c = c[k]
-print("null" if c is None else c)' "$1" "$2"
+print("null" if c is None else c)' "$(job_config "$1")" "$2"
 }
 
 job_env_overrides() {  # the job's composed env and current groups as auv-eval overrides (one a line)
-  "$PY" - "$1" <<'PYEOF'
+  "$PY" - "$(job_config "$1")" <<'PYEOF'
 import json, sys, yaml
-c = yaml.safe_load(open(sys.argv[1] + "/.hydra/config.yaml"))
+c = yaml.safe_load(open(sys.argv[1]))
 def emit(prefix, v):
     if isinstance(v, dict) and v:
         for k, x in v.items():
@@ -112,7 +116,7 @@ eval_checkpoint() {
 eval_all() {
   local jobs="${EVAL_JOBS:-1}" cores
   cores="$(nproc)"
-  export -f eval_checkpoint job_field job_env_overrides
+  export -f eval_checkpoint job_config job_field job_env_overrides
   export BIN PY EPISODES EVAL_LABEL
   # torch's threads per evaluation: the cores shared out (two 2-thread evaluations side by side on 2 cores
   # spin on each other: 1803 s for 150 episodes against 202 s with one thread each, docs/PERFORMANCE.md)

@@ -94,6 +94,22 @@ def test_curriculum_bad_settings_are_named_before_anything_runs(tmp_path, env, m
     assert not sweep.exists()
 
 
+def test_job_config_prefers_the_runs_own_config(tmp_path):
+    """A resumed run's config.yaml (rewritten at each start) over its launch's .hydra/config.yaml."""
+    import sys
+
+    run = tmp_path / "run"
+    (run / ".hydra").mkdir(parents=True)
+    (run / ".hydra" / "config.yaml").write_text("seed: 0\ncurrent: {intensity: 0.5}\n")
+    field = f'source "{REPO}/launch/common.sh"; job_field "{run}" current.intensity'
+    env = {"PATH": "/usr/bin:/bin", "BIN": str(Path(sys.executable).parent)}
+    r = subprocess.run(["bash", "-c", field], env=env, capture_output=True, text=True)
+    assert r.stdout == "0.5\n", r.stderr
+    (run / "config.yaml").write_text("seed: 0\ncurrent: {intensity: 1.0}\n")
+    r = subprocess.run(["bash", "-c", field], env=env, capture_output=True, text=True)
+    assert r.stdout == "1.0\n", r.stderr
+
+
 def test_eval_all_with_nothing_to_do_succeeds(tmp_path):
     """A rerun whose evaluations all exist hands eval_all no line: nothing runs, nothing fails."""
     import sys

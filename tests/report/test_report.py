@@ -258,6 +258,17 @@ def test_warm_started_runs_and_labelled_evals_are_their_own_row_groups(tmp_path)
     )
 
 
+def test_a_resumed_runs_own_config_wins_over_its_launch_config(tmp_path):
+    """auv-train resume=RUN current.intensity_range=[...] rewrites RUN/config.yaml, not .hydra/config.yaml."""
+    run = tmp_path / "cont"
+    write(run / ".hydra" / "config.yaml", yaml.safe_dump(train_cfg(0.5, 0)))
+    write(run / "config.yaml", yaml.safe_dump(train_cfg(0.5, 0, intensity_range=[0.25, 1.0])))
+    write(run / "eval_i1.0.json", eval_json("checkpoint", 1.0, LOS[1.0], seed=0))
+    out = tmp_path / "rep"
+    assert main([str(run), "--out", str(out)]) == 0
+    assert "## sac-robust beside the letter" in (out / "report.md").read_text()
+
+
 def test_end_reasons_section(tmp_path):
     # per AUV (collision, lost, timeout) of 150 at each intensity; the rest succeed. 0.75 m/s has none recorded
     ends = {0.25: [(0, 30, 0), (1, 0, 2), (5, 5, 5)], 0.5: [(2, 3, 4), (0, 0, 0), (10, 20, 30)]}

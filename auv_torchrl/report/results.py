@@ -192,7 +192,9 @@ def _read_json(path: Path) -> Any:
 def load_train_config(run_dir: Path) -> dict[str, Any] | None:
     """The run's training config, or None when it has none: its config.yaml (what auv-train wrote at its last
     start: a resume with overrides, e.g. a new intensity, changes it) else .hydra/config.yaml (the launch)."""
-    cfg = next((c for c in (run_dir / "config.yaml", run_dir / ".hydra" / "config.yaml") if c.is_file()), None)
+    cfg = next(
+        (c for c in (run_dir / "config.yaml", run_dir / ".hydra" / "config.yaml") if c.is_file()), None
+    )
     if cfg is None:
         return None
     try:

@@ -312,3 +312,26 @@ def test_init_from_bad_checkpoint_is_named_before_the_run_dir(tiny_run, tmp_path
     with pytest.raises(CheckpointError, match="no checkpoint found"):
         train(compose_tiny([f"init_from={tmp_path / 'missing'}"]), tmp_path / "b")
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+def test_export_any_checkpoint_as_a_policy(tiny_run, tmp_path):
+    """The newest checkpoint exports to the run's own policy.pt, exactly; an earlier one to other weights."""
+    from auv_torchrl.agents.policy_io import read_policy_file
+    from auv_torchrl.training.export import main
+
+    run_dir, _ = tiny_run
+    final = read_policy_file(run_dir / "policy.pt")
+    assert main([str(run_dir / "checkpoints" / "checkpoint-000000000400"), str(tmp_path / "p400")]) == 0
+    assert main([str(run_dir / "checkpoints" / "checkpoint-000000000200"), str(tmp_path / "p200")]) == 0
+    p400, p200 = (read_policy_file(tmp_path / d / "policy.pt") for d in ("p400", "p200"))
+    assert p400["spec"] == final["spec"] and p400["meta"]["frames"] == 400 and p200["meta"]["frames"] == 200
+    assert all(torch.equal(p400["state_dict"][k], v) for k, v in final["state_dict"].items())
+    assert any(not torch.equal(p200["state_dict"][k], v) for k, v in final["state_dict"].items())
+    assert (tmp_path / "p200" / "config.yaml").read_text() == (run_dir / "config.yaml").read_text()
+
+
+def test_export_of_a_missing_checkpoint_is_named_and_writes_nothing(tmp_path, capsys):
+    from auv_torchrl.training.export import main
+
+    assert main([str(tmp_path / "nope"), str(tmp_path / "out")]) == 2
+    assert "no checkpoint found" in capsys.readouterr().err and not (tmp_path / "out").exists()

@@ -16,6 +16,8 @@
 #   VIDEO        1: auv-report --video (one episode, overview camera) default 0
 #   EVAL_LABEL   auv-eval label=... of every checkpoint evaluation (auv-report's row group; empty: from the
 #                run: sac, sac-robust or sac-curriculum)                             default empty
+#   EVAL_ARGS    extra auv-eval overrides for every checkpoint evaluation, split on spaces (e.g.
+#                eval.seed_offset=2000000: validation episodes, disjoint from the Table 1 ones) default empty
 #   EVAL_JOBS    checkpoint evaluations at once (one a core is right: an episode is single-threaded work)
 #                                                                   default 1
 # Arguments after the script name are extra overrides for auv-train (algo=vhm_sac_paper, env.camera.size=32,
@@ -42,6 +44,7 @@ VIDEO="${VIDEO:-0}"
 TRAIN_EVAL_EPISODES="${TRAIN_EVAL_EPISODES:-}"
 EVAL_EVERY="${EVAL_EVERY:-}"
 EVAL_LABEL="${EVAL_LABEL:-}"
+EVAL_ARGS="${EVAL_ARGS:-}"
 
 TRAIN_ARGS=("$@")
 
@@ -107,7 +110,7 @@ eval_checkpoint() {
   mapfile -t jobenv < <(job_env_overrides "$job")
   "$BIN/auv-eval" policy=checkpoint "checkpoint=$job/policy.pt" "seed=$seed" "${jobenv[@]}" \
     ${EVAL_LABEL:+"label=$EVAL_LABEL"} "current.intensity=$inten" current.intensity_range=null \
-    "eval.episodes=$EPISODES" "eval.output=$out" \
+    "eval.episodes=$EPISODES" "eval.output=$out" ${EVAL_ARGS:-} \
     "hydra.run.dir=$(dirname "$out")/.eval_$(basename "$out" .json)"
 }
 
@@ -117,7 +120,7 @@ eval_all() {
   local jobs="${EVAL_JOBS:-1}" cores
   cores="$(nproc)"
   export -f eval_checkpoint job_config job_field job_env_overrides
-  export BIN PY EPISODES EVAL_LABEL
+  export BIN PY EPISODES EVAL_LABEL EVAL_ARGS
   # torch's threads per evaluation: the cores shared out (two 2-thread evaluations side by side on 2 cores
   # spin on each other: 1803 s for 150 episodes against 202 s with one thread each, docs/PERFORMANCE.md)
   export OMP_NUM_THREADS="${OMP_NUM_THREADS:-$(( cores > jobs ? cores / jobs : 1 ))}"

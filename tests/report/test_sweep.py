@@ -111,9 +111,10 @@ def test_tiny_curriculum_end_to_end(tmp_path):
 
     again = tmp_path / "again"
     r = _run("curriculum.sh", tmp_path, SWEEP_DIR=str(again), INTENSITIES="0.5,0.75", STEP_FRAMES="100", FRAMES="",
-             BASE_RUN=str(train / "i0.5_s0"), BASELINES="0", REPORT="0")  # fmt: skip
+             BASE_RUN=str(train / "i0.5_s0"), BASELINES="0", REPORT="0", EVAL_ARGS="eval.seed_offset=5000")  # fmt: skip
     assert sorted(p.name for p in (again / "train").iterdir() if p.is_dir()) == ["i0.75_s0"]
     step = yaml.safe_load((again / "train" / "i0.75_s0" / ".hydra" / "config.yaml").read_text())
     assert Path(step["init_from"]) == (train / "i0.5_s0").resolve()
     base = json.loads((again / "base_s0" / "eval.json").read_text())
     assert base["intensity"] == 0.5 and base["label"] == "sac-curriculum"
+    assert base["config"]["eval"]["seed_offset"] == 5000  # EVAL_ARGS: e.g. validation episodes

@@ -18,6 +18,10 @@
 #                run: sac, sac-robust or sac-curriculum)                             default empty
 #   EVAL_ARGS    extra auv-eval overrides for every checkpoint evaluation, split on spaces (e.g.
 #                eval.seed_offset=2000000: validation episodes, disjoint from the Table 1 ones) default empty
+#   SELECT       1: evaluate each run's kept checkpoint that scores best on validation episodes
+#                (select_checkpoint below) instead of its final policy.pt            default 0
+#   VAL_EPISODES, VAL_OFFSET  SELECT=1: validation episodes per checkpoint, their first env seed
+#                                                                   default 50, 2000000
 #   EVAL_JOBS    checkpoint evaluations at once (one a core is right: an episode is single-threaded work)
 #                                                                   default 1
 # Arguments after the script name are extra overrides for auv-train (algo=vhm_sac_paper, env.camera.size=32,
@@ -127,6 +131,36 @@ eval_all() {
   xargs -r -P "$jobs" -L 1 bash -c 'set -euo pipefail; log="${3%.json}.log"; mkdir -p "$(dirname "$3")"
     if eval_checkpoint "$@" > "$log" 2>&1; then tail -n 8 "$log"
     else echo "launch: evaluation of $1 at $2 m/s failed (see $log)" >&2; exit 1; fi' _
+}
+
+# select_checkpoint JOB_DIR INTENSITY: prints the dir of the policy to evaluate for JOB_DIR. With SELECT=1, every
+# kept checkpoint of the job is exported (auv_torchrl.training.export) to JOB_DIR/select/<checkpoint>/ and
+# evaluated on VAL_EPISODES validation episodes at INTENSITY (env seeds from VAL_OFFSET: disjoint from the
+# Table 1 episodes and from training); the highest mean success wins (a tie: the later checkpoint), recorded
+# in JOB_DIR/select/chosen.txt. With SELECT=0 (default) the job dir itself (its final policy.pt).
+select_checkpoint() {
+  local job="$1" inten="$2" sel="$1/select" ck best
+  [[ "${SELECT:-0}" == 1 ]] || { echo "$job"; return 0; }
+  if [[ ! -f "$sel/chosen.txt" ]]; then
+    mkdir -p "$sel"
+    for ck in "$job"/checkpoints/checkpoint-*/; do
+      ck="${ck%/}"
+      [[ -f "$sel/$(basename "$ck")/policy.pt" ]] \
+        || "$PY" -m auv_torchrl.training.export "$ck" "$sel/$(basename "$ck")" > /dev/null
+      echo "$sel/$(basename "$ck") $inten $sel/$(basename "$ck")/validation.json"
+    done | EPISODES="${VAL_EPISODES:-50}" EVAL_ARGS="eval.seed_offset=${VAL_OFFSET:-2000000} ${EVAL_ARGS:-}" \
+      eval_all >&2
+    best="$("$PY" - "$sel" <<'PYEOF'
+import json, pathlib, sys
+runs = sorted(pathlib.Path(sys.argv[1]).glob("checkpoint-*/validation.json"))
+if not runs:
+    sys.exit(f"select: no validation results in {sys.argv[1]}")
+print(max(runs, key=lambda p: (json.loads(p.read_text())["mean_success_rate"], p.parent.name)).parent)
+PYEOF
+)"
+    echo "$best" > "$sel/chosen.txt"
+  fi
+  cat "$sel/chosen.txt"
 }
 
 # los and random at every intensity, same episodes, held-out seeds (first seed) and env as the trained runs

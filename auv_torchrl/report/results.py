@@ -24,7 +24,8 @@ from auv_torchrl.eval_schema import END_REASONS, TOP_KEYS
 
 EVAL_KEYS = ("per_agent", "mean_success_rate")
 STEP_RE = re.compile(r"^step_(\d+)\.json$")
-SKIP_DIRS = {"wandb", "__pycache__", "checkpoints", "replay", "logs"}  # no eval JSON in these
+# no Table 1 eval JSON in these (select/: launch SELECT=1's exported checkpoints and their validation episodes)
+SKIP_DIRS = {"wandb", "__pycache__", "checkpoints", "replay", "logs", "select"}
 BASELINES = ("los", "random")
 
 

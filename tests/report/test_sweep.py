@@ -22,6 +22,7 @@ TINY = [  # a few hundred frames on a short episode: the pipeline runs, nothing 
     "algo.batch_size=16",
     "buffer.size=1000",
     "checkpoint.save_buffer=false",
+    "checkpoint.every_frames=50",  # two kept checkpoints of 100 frames: something for SELECT=1 to choose from
 ]
 
 
@@ -37,12 +38,31 @@ def _run(script, tmp_path, **env):
 @pytest.mark.slow
 def test_tiny_table1_and_robust_sweeps_end_to_end(tmp_path):
     sweep = tmp_path / "table1"
-    _run("table1.sh", tmp_path, SWEEP_DIR=str(sweep), INTENSITIES="0.25,1.0", VIDEO="1")
+    _run(
+        "table1.sh",
+        tmp_path,
+        SWEEP_DIR=str(sweep),
+        INTENSITIES="0.25,1.0",
+        VIDEO="1",
+        SELECT="1",
+        VAL_EPISODES="2",
+    )
     jobs = sorted(p.name for p in (sweep / "train").iterdir() if p.is_dir())
     assert jobs == ["i0.25_s0", "i1.0_s0"]
     for job in jobs:
         assert (sweep / "train" / job / "policy.pt").is_file()
         assert list((sweep / "train" / job / "eval").glob("step_*.json"))  # the learning curve
+        # SELECT=1: each kept checkpoint validated on episodes of its own, the best one evaluated
+        sel = sweep / "train" / job / "select"
+        vals = {p.parent: json.loads(p.read_text()) for p in sel.glob("checkpoint-*/validation.json")}
+        assert len(vals) == 2 and all(v["config"]["eval"]["seed_offset"] == 2_000_000 for v in vals.values())
+        best = max(vals, key=lambda p: (vals[p]["mean_success_rate"], p.name))
+        assert Path((sel / "chosen.txt").read_text().strip()) == best
+        ev = json.loads((sweep / "train" / job / "eval.json").read_text())
+        assert (
+            ev["config"]["checkpoint"] == str(best / "policy.pt")
+            and ev["config"]["eval"]["seed_offset"] == 1_000_000
+        )
     report = sweep / "report"
     assert {"report.md", "table1.png", "trajectories.png", "learning_curve.png", "episode.gif"} <= {
         p.name for p in report.iterdir()

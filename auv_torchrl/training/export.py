@@ -34,7 +34,8 @@ def export_policy(checkpoint: str | Path, out_dir: str | Path) -> Path:
         agents.load_state_dict(Checkpoint.read_component(ckpt, "agents"))
     except Exception as exc:
         raise CheckpointError(f"cannot read the agents of {ckpt}: {exc}") from None
-    frames = int(ckpt.name.rsplit("-", 1)[-1]) if ckpt.name.rsplit("-", 1)[-1].isdigit() else None
+    suffix = ckpt.name.rsplit("-", 1)[-1]  # checkpoint-000000230000: the frames it was written at
+    frames = int(suffix) if suffix.isdigit() else None
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(cfg_file, out / "config.yaml")

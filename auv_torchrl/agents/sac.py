@@ -192,13 +192,19 @@ class SACAgents(nn.Module):
         res["alpha"] = self.loss.log_alpha.detach().exp().reshape(-1)
         return res
 
-    def update(self, batch: TensorDictBase) -> dict[str, torch.Tensor]:
+    def update(self, batch: TensorDictBase, actor: bool = True) -> dict[str, torch.Tensor]:
+        """One gradient step of every agent; actor=False: the critics only (actors and temperatures kept)."""
         res = self.losses(batch)
-        total = (res["loss_actor"] + res["loss_qvalue"] + res["loss_alpha"]).sum()
+        total = (
+            (res["loss_actor"] + res["loss_qvalue"] + res["loss_alpha"]).sum()
+            if actor
+            else res["loss_qvalue"].sum()
+        )
+        opts = list(self.optimizers.values()) if actor else [self.optim_critic]
         for opt in self.optimizers.values():
             opt.zero_grad(set_to_none=True)
         total.backward()
-        for opt in self.optimizers.values():
+        for opt in opts:
             opt.step()
         self.target_updater.step()
         return {k: v.detach() for k, v in res.items()}

@@ -19,6 +19,7 @@ class AlgoConfig:
     updates_per_batch: int = 1  # gradient steps per collected batch (all agents in one stacked step)
     init_random_frames: int = 1000  # uniform-random moves before the first update
     front_bias: float = 0.0  # added to the initial `front` logit of every actor (docs/TRAINING.md)
+    critic_warmup_updates: int = 0  # the run's first N updates train the critics only (warm starts)
 
 
 @dataclass

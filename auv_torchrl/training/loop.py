@@ -237,7 +237,9 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
                 cfg.algo.batch_size
             ):
                 for _ in range(int(cfg.algo.updates_per_batch)):
-                    metrics = agents.update(replay.sample())
+                    # algo.critic_warmup_updates: a warm start's critics first learn the new setting
+                    actor = state["updates"] >= int(cfg.algo.get("critic_warmup_updates", 0))
+                    metrics = agents.update(replay.sample(), actor=actor)
                     state["updates"] += 1
                 collector.update_policy_weights_()
             if evaluator is not None:

@@ -16,3 +16,4 @@ min_alpha: 1.0e-4
 updates_per_batch: 16  # 8 gave 248 updates in 8 000 frames; 16 doubles them for ~1/3 fewer frames/s
 init_random_frames: 1000
 front_bias: 0.0  # > 0: initial actors favour `front` (1.5: ~47% vs 17% uniform); docs/TRAINING.md
+critic_warmup_updates: 0  # the first N updates train the critics only (a warm start: init_from)

@@ -91,6 +91,33 @@ def test_loss_step_lowers_critic_loss_on_fixed_batch(rollout):
     assert (after < before).all(), (before, after)
 
 
+def test_critic_only_update_keeps_actors_and_temperatures(rollout):
+    """update(actor=False), algo.critic_warmup_updates' step: critics learn, actors and alphas stay exactly."""
+    torch.manual_seed(4)
+    agents = SACAgents(NetSpec(image_size=16), **HP)
+    loss = agents.loss
+    actor0 = [p.detach().clone() for p in loss.actor_network_params.values(True, True)]
+    critic0 = [p.detach().clone() for p in loss.qvalue_network_params.values(True, True)]
+    alpha0 = loss.log_alpha.detach().clone()
+    before = agents.losses(rollout)["loss_qvalue"].detach()
+    for _ in range(3):
+        agents.update(rollout, actor=False)
+    assert all(
+        torch.equal(a, b) for a, b in zip(actor0, loss.actor_network_params.values(True, True), strict=True)
+    )
+    assert torch.equal(alpha0, loss.log_alpha.detach())
+    assert any(
+        not torch.equal(a, b)
+        for a, b in zip(critic0, loss.qvalue_network_params.values(True, True), strict=True)
+    )
+    assert (agents.losses(rollout)["loss_qvalue"].detach() < before).all()
+    agents.update(rollout)  # and a full step moves the actors again
+    assert any(
+        not torch.equal(a, b)
+        for a, b in zip(actor0, loss.actor_network_params.values(True, True), strict=True)
+    )
+
+
 def test_rows_of_done_agents_are_not_learned_from(rollout):
     torch.manual_seed(3)
     agents = SACAgents(NetSpec(image_size=16), **HP)

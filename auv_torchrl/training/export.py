@@ -15,11 +15,10 @@ import sys
 from pathlib import Path
 
 from omegaconf import OmegaConf
-from torchrl.checkpoint import Checkpoint
 
 from auv_torchrl.agents.policy_io import save_policy
 from auv_torchrl.errors import CheckpointError
-from auv_torchrl.training.loop import make_agents, net_spec, resolve_resume
+from auv_torchrl.training.loop import load_agents, make_agents, net_spec, resolve_resume
 
 
 def export_policy(checkpoint: str | Path, out_dir: str | Path) -> Path:
@@ -30,10 +29,7 @@ def export_policy(checkpoint: str | Path, out_dir: str | Path) -> Path:
         raise CheckpointError(f"{ckpt}: no training config at {cfg_file}")
     cfg = OmegaConf.load(cfg_file)
     agents = make_agents(cfg)
-    try:
-        agents.load_state_dict(Checkpoint.read_component(ckpt, "agents"))
-    except Exception as exc:
-        raise CheckpointError(f"cannot read the agents of {ckpt}: {exc}") from None
+    load_agents(agents, ckpt)
     suffix = ckpt.name.rsplit("-", 1)[-1]  # checkpoint-000000230000: the frames it was written at
     frames = int(suffix) if suffix.isdigit() else None
     out = Path(out_dir)

@@ -213,6 +213,9 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
     )
     next_log = state["frames"] + int(cfg.logger.log_every_frames)
     metrics: dict = {}
+    updates_per_batch = int(cfg.algo.updates_per_batch)
+    # algo.critic_warmup_updates: the run's first updates train the critics only (a warm start's new setting)
+    warmup_updates = int(cfg.algo.get("critic_warmup_updates", 0))
     try:
         if state["frames"] < total:
             collector = make_collector(cfg, agents.actor, cfg_container, state["frames"])
@@ -236,10 +239,8 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
             if state["frames"] >= int(cfg.algo.init_random_frames) and len(replay) >= int(
                 cfg.algo.batch_size
             ):
-                for _ in range(int(cfg.algo.updates_per_batch)):
-                    # algo.critic_warmup_updates: a warm start's critics first learn the new setting
-                    actor = state["updates"] >= int(cfg.algo.get("critic_warmup_updates", 0))
-                    metrics = agents.update(replay.sample(), actor=actor)
+                for _ in range(updates_per_batch):
+                    metrics = agents.update(replay.sample(), actor=state["updates"] >= warmup_updates)
                     state["updates"] += 1
                 collector.update_policy_weights_()
             if evaluator is not None:
@@ -364,27 +365,42 @@ def resolve_resume(path: str | Path) -> Path:
     raise CheckpointError(f"no checkpoint found at {p} (expected {p / 'checkpoints'})")
 
 
-def load_init_agents(agents, path: str | Path) -> Path:
-    """Load another run's agents (networks, target critics, temperatures) into `agents`; optimizers, replay
-    and counters stay fresh. `path`: a run dir, its checkpoints/ or one checkpoint. Returns the checkpoint."""
-    try:
-        ckpt = resolve_resume(path)
-    except CheckpointError as exc:
-        raise CheckpointError(f"init_from: {exc}") from None
+def load_agents(agents, path: str | Path) -> Path:
+    """Load the agents (networks, target critics, temperatures) of a checkpoint into `agents`; optimizers, replay
+    and counters are not touched. `path`: a run dir, its checkpoints/ or one checkpoint. Returns the checkpoint;
+    CheckpointError names a missing, unreadable or ill-fitting one (callers prefix the key that asked)."""
+    ckpt = resolve_resume(path)
     try:
         state = Checkpoint.read_component(ckpt, "agents")
     except Exception as exc:
-        raise CheckpointError(f"init_from: cannot read the agents of {ckpt}: {exc}") from None
+        raise CheckpointError(f"cannot read the agents of {ckpt}: {exc}") from None
     try:
         agents.load_state_dict(state)
     except RuntimeError as exc:  # missing keys or other shapes: another camera size, AUV count or model
         first = str(exc).strip().splitlines()
         detail = "; ".join(line.strip() for line in first[1:3]) or first[0]
         raise CheckpointError(
-            f"init_from: the agents of {ckpt} do not fit this run's networks "
+            f"the agents of {ckpt} do not fit this run's networks "
             f"(env.camera.size, env.n_agents and model.* must match): {detail}"
         ) from None
     return ckpt
 
 
-__all__ = ["train", "resolve_resume", "load_init_agents", "make_agents", "net_spec", "asdict", "build_env"]
+def load_init_agents(agents, path: str | Path) -> Path:
+    """`init_from`: another run's agents into a fresh run (load_agents, errors prefixed `init_from:`)."""
+    try:
+        return load_agents(agents, path)
+    except CheckpointError as exc:
+        raise CheckpointError(f"init_from: {exc}") from None
+
+
+__all__ = [
+    "train",
+    "resolve_resume",
+    "load_agents",
+    "load_init_agents",
+    "make_agents",
+    "net_spec",
+    "asdict",
+    "build_env",
+]

@@ -35,9 +35,13 @@ class GreedyPolicy(TensorDictModuleBase):
 
 def save_policy(path: str | Path, actor, spec: NetSpec, meta: dict | None = None) -> Path:
     """Write atomically (temp file + rename) the actor weights and everything needed to rebuild them."""
+    payload = {"format": FORMAT, "spec": asdict(spec), "state_dict": actor.state_dict(), "meta": meta or {}}
+    return _write_payload(path, payload)
+
+
+def _write_payload(path: str | Path, payload: dict) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    payload = {"format": FORMAT, "spec": asdict(spec), "state_dict": actor.state_dict(), "meta": meta or {}}
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     os.close(fd)
     try:
@@ -62,6 +66,35 @@ def read_policy_file(path: str | Path) -> dict:
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise CheckpointError(f"policy checkpoint {path} is not an {FORMAT} file")
     return payload
+
+
+def compose_policy(path: str | Path, sources: list, meta: dict | None = None) -> Path:
+    """Write a policy.pt whose AUV i acts exactly as AUV i of `sources[i]` (policy.pt files or run dirs).
+
+    The sources must share the network spec and the env they were trained in. The actors' per-agent
+    parameters (MultiAgent nets, share_params=False: stacked on dim 0, under ".params.") are taken row by
+    row; every other tensor (input scales) must be equal in all sources.
+    """
+    payloads = [read_policy_file(s) for s in sources]
+    spec, env = payloads[0]["spec"], payloads[0]["meta"].get("env")
+    if len(payloads) != spec["n_agents"]:
+        raise CheckpointError(f"compose: {len(payloads)} sources for {spec['n_agents']} AUVs")
+    for src, p in zip(sources[1:], payloads[1:], strict=True):
+        if p["spec"] != spec:
+            raise CheckpointError(f"compose: {src} has network spec {p['spec']}, {sources[0]} has {spec}")
+        if p["meta"].get("env") != env:
+            raise CheckpointError(f"compose: {src} was trained in another env config than {sources[0]}")
+    state = {}
+    for key, first in payloads[0]["state_dict"].items():
+        if ".params." in key:
+            state[key] = torch.stack([p["state_dict"][key][i] for i, p in enumerate(payloads)])
+            continue
+        for src, p in zip(sources[1:], payloads[1:], strict=True):
+            if not torch.equal(p["state_dict"][key], first):
+                raise CheckpointError(f"compose: shared tensor {key} differs between {sources[0]} and {src}")
+        state[key] = first
+    meta = {**(meta or {}), "env": env, "sources": [str(s) for s in sources]}
+    return _write_payload(path, {"format": FORMAT, "spec": spec, "state_dict": state, "meta": meta})
 
 
 def load_policy(path: str | Path, env=None) -> GreedyPolicy:

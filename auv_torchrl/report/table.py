@@ -18,7 +18,7 @@ LETTER = {
     0.75: (91.0, 88.0, 89.0, 89.33),
     1.0: (89.0, 85.0, 86.0, 86.67),
 }
-LABEL_ORDER = ("sac", "sac-curriculum", "sac-robust", "los", "random")
+LABEL_ORDER = ("sac", "sac-per-auv", "sac-curriculum", "sac-robust", "los", "random")
 
 
 def wilson(k: int, n: int) -> tuple[float, float]:

@@ -1,0 +1,122 @@
+"""Each AUV's policy chosen on validation episodes: AUV i acts as the candidate whose AUV i did best there.
+
+    python -m auv_torchrl.training.select OUT_DIR VALIDATION_JSON...
+
+Each VALIDATION_JSON is the auv-eval result (policy=checkpoint) of one candidate policy, all on the same
+episodes (intensity, episode count, seed, seed_offset) of the same env. Each AUV has its own actor, so a
+policy can take AUV i's actor from one candidate and AUV j's from another. Rule, for AUV i: the highest
+success rate of AUV i; a tie goes to the higher mean success rate, then to the later argument.
+OUT_DIR gets policy.pt (auv_torchrl.agents.policy_io.compose_policy), the config.yaml of AUV 1's
+candidate (what the launchers' job_config reads), and chosen.json (the rule's inputs and choice).
+Validation episodes must be disjoint from the ones the result is then reported on (launch/common.sh
+uses eval.seed_offset=2000000; Table 1's are 1000000..).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+from pathlib import Path
+
+from auv_torchrl.agents.policy_io import compose_policy
+from auv_torchrl.errors import CheckpointError
+
+SAME = ("intensity", "episodes", "seed")  # top-level keys every candidate's result must share
+
+
+def read_candidate(path: Path) -> dict:
+    try:
+        res = json.loads(path.read_text())
+        cfg = res["config"]
+        return {
+            "json": str(path),
+            "policy": Path(cfg["checkpoint"]),
+            "per_agent": [a["success_rate"] for a in res["per_agent"]],
+            "mean": res["mean_success_rate"],
+            "same": {
+                **{k: res[k] for k in SAME},
+                "seed_offset": cfg["eval"]["seed_offset"],
+                "env": cfg["env"],
+            },
+            "kind": cfg["policy"],
+        }
+    except FileNotFoundError:
+        raise CheckpointError(f"select: {path} does not exist") from None
+    except (ValueError, KeyError, TypeError) as exc:
+        raise CheckpointError(
+            f"select: {path} is not an auv-eval result ({type(exc).__name__}: {exc})"
+        ) from None
+
+
+def choose(cands: list[dict]) -> list[int]:
+    """Index of the candidate chosen for each AUV (the rule in the module doc)."""
+    n = len(cands[0]["per_agent"])
+    order = range(len(cands))
+    return [max(order, key=lambda c: (cands[c]["per_agent"][i], cands[c]["mean"], c)) for i in range(n)]
+
+
+def select_agents(out_dir: str | Path, results: list) -> dict:
+    if not results:
+        raise CheckpointError("select: no validation results given")
+    cands = [read_candidate(Path(p)) for p in results]
+    for c in cands:
+        if c["kind"] != "checkpoint":
+            raise CheckpointError(
+                f"select: {c['json']} evaluated policy={c['kind']}, not a trained checkpoint"
+            )
+        for key, val in c["same"].items():
+            if val != cands[0]["same"][key]:
+                raise CheckpointError(
+                    f"select: {c['json']} and {cands[0]['json']} were not evaluated on the same episodes "
+                    f"({key}: {val!r} vs {cands[0]['same'][key]!r})"
+                )
+        if len(c["per_agent"]) != len(cands[0]["per_agent"]):
+            raise CheckpointError(f"select: {c['json']} has another number of AUVs than {cands[0]['json']}")
+    picks = choose(cands)
+    first_cfg = _run_dir(cands[picks[0]]["policy"]) / "config.yaml"
+    if not first_cfg.is_file():
+        raise CheckpointError(f"select: no training config at {first_cfg}")
+    chosen = {
+        "rule": "per AUV: highest validation success rate; ties: higher mean, then the later candidate",
+        **{k: cands[0]["same"][k] for k in (*SAME, "seed_offset")},
+        "agents": [
+            {"policy": str(cands[c]["policy"]), "validation": cands[c]["json"],
+             "success_rate": cands[c]["per_agent"][i], "mean_success_rate": cands[c]["mean"]}
+            for i, c in enumerate(picks)
+        ],
+        "candidates": [c["json"] for c in cands],
+    }  # fmt: skip
+    out = Path(out_dir)
+    compose_policy(
+        out / "policy.pt", [cands[c]["policy"] for c in picks], meta={"selected": chosen["agents"]}
+    )
+    shutil.copyfile(first_cfg, out / "config.yaml")
+    (out / "chosen.json").write_text(json.dumps(chosen, indent=2) + "\n")
+    return chosen
+
+
+def _run_dir(policy: Path) -> Path:
+    return policy if policy.is_dir() else policy.parent
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog="python -m auv_torchrl.training.select", description=__doc__.split("\n")[0]
+    )
+    p.add_argument("out_dir", help="where policy.pt, config.yaml and chosen.json go")
+    p.add_argument("results", nargs="+", help="auv-eval JSON of each candidate on the validation episodes")
+    args = p.parse_args(argv)
+    try:
+        chosen = select_agents(args.out_dir, args.results)
+    except CheckpointError as exc:
+        print(exc, file=sys.stderr)
+        return 2
+    for i, a in enumerate(chosen["agents"]):
+        print(f"AUV{i + 1}: {a['policy']} (validation {a['success_rate']:.2%})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -19,8 +19,9 @@
 #   EVAL_ARGS    extra auv-eval overrides for every checkpoint evaluation, split on spaces (e.g.
 #                eval.seed_offset=2000000: validation episodes, disjoint from the Table 1 ones) default empty
 #   SELECT       1: evaluate each run's kept checkpoint that scores best on validation episodes
-#                (select_checkpoint below) instead of its final policy.pt            default 0
-#   VAL_EPISODES, VAL_OFFSET  SELECT=1: validation episodes per checkpoint, their first env seed
+#                (select_checkpoint below) instead of its final policy.pt; agent: each AUV's actor from
+#                the kept checkpoint where that AUV scored best (auv_torchrl.training.select) default 0
+#   VAL_EPISODES, VAL_OFFSET  SELECT=1|agent: validation episodes per checkpoint, their first env seed
 #                                                                   default 50, 2000000
 #   EVAL_JOBS    checkpoint evaluations at once (one a core is right: an episode is single-threaded work)
 #                                                                   default 1
@@ -52,6 +53,7 @@ EVAL_ARGS="${EVAL_ARGS:-}"
 
 TRAIN_ARGS=("$@")
 
+case "${SELECT:-0}" in 0 | 1 | agent) ;; *) echo "launch: unknown SELECT=$SELECT (0 | 1 | agent)" >&2; exit 2 ;; esac
 case "$LAUNCHER" in  # the hydra/launcher choice; basic is Hydra's sequential default
   basic) LAUNCH_ARG="hydra/launcher=basic" ;;
   local_parallel | joblib) LAUNCH_ARG="hydra/launcher=local_parallel" ;;
@@ -137,20 +139,29 @@ eval_all() {
 # kept checkpoint of the job is exported (auv_torchrl.training.export) to JOB_DIR/select/<checkpoint>/ and
 # evaluated on VAL_EPISODES validation episodes at INTENSITY (env seeds from VAL_OFFSET: disjoint from the
 # Table 1 episodes and from training); the highest mean success wins (a tie: the later checkpoint), recorded
-# in JOB_DIR/select/chosen.txt. With SELECT=0 (default) the job dir itself (its final policy.pt).
+# in JOB_DIR/select/chosen.txt. SELECT=agent: the same validation, then each AUV's actor from the checkpoint
+# where that AUV did best, composed into JOB_DIR/select/agents/ (its chosen.json says which; recorded in
+# chosen_agents.txt). A checkpoint's validation.json already there (a rerun) is kept.
+# With SELECT=0 (default) the job dir itself (its final policy.pt).
 select_checkpoint() {
-  local job="$1" inten="$2" sel="$1/select" ck best
-  [[ "${SELECT:-0}" == 1 ]] || { echo "$job"; return 0; }
-  if [[ ! -f "$sel/chosen.txt" ]]; then
+  local job="$1" inten="$2" sel="$1/select" ck best mark="$1/select/chosen.txt"
+  [[ "${SELECT:-0}" != 0 ]] || { echo "$job"; return 0; }
+  [[ "$SELECT" == agent ]] && mark="$sel/chosen_agents.txt"
+  if [[ ! -f "$mark" ]]; then
     mkdir -p "$sel"
     for ck in "$job"/checkpoints/checkpoint-*/; do
       ck="${ck%/}"
       [[ -f "$sel/$(basename "$ck")/policy.pt" ]] \
         || "$PY" -m auv_torchrl.training.export "$ck" "$sel/$(basename "$ck")" > /dev/null
-      echo "$sel/$(basename "$ck") $inten $sel/$(basename "$ck")/validation.json"
+      [[ -f "$sel/$(basename "$ck")/validation.json" ]] \
+        || echo "$sel/$(basename "$ck") $inten $sel/$(basename "$ck")/validation.json"
     done | EPISODES="${VAL_EPISODES:-50}" EVAL_ARGS="eval.seed_offset=${VAL_OFFSET:-2000000} ${EVAL_ARGS:-}" \
       eval_all >&2
-    best="$("$PY" - "$sel" <<'PYEOF'
+    if [[ "$SELECT" == agent ]]; then
+      "$PY" -m auv_torchrl.training.select "$sel/agents" "$sel"/checkpoint-*/validation.json >&2
+      best="$sel/agents"
+    else
+      best="$("$PY" - "$sel" <<'PYEOF'
 import json, pathlib, sys
 runs = sorted(pathlib.Path(sys.argv[1]).glob("checkpoint-*/validation.json"))
 if not runs:
@@ -158,9 +169,10 @@ if not runs:
 print(max(runs, key=lambda p: (json.loads(p.read_text())["mean_success_rate"], p.parent.name)).parent)
 PYEOF
 )"
-    echo "$best" > "$sel/chosen.txt"
+    fi
+    echo "$best" > "$mark"
   fi
-  cat "$sel/chosen.txt"
+  cat "$mark"
 }
 
 # los and random at every intensity, same episodes, held-out seeds (first seed) and env as the trained runs

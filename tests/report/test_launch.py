@@ -65,6 +65,18 @@ def test_unknown_launcher_is_named(tmp_path):
     assert r.returncode == 2 and "unknown LAUNCHER=nope" in r.stderr
 
 
+def test_unknown_select_is_named(tmp_path):
+    r = subprocess.run(
+        ["bash", str(REPO / "launch" / "table1.sh")],
+        env={"PATH": "/usr/bin:/bin", "SELECT": "best", "SWEEP_DIR": str(tmp_path / "s"),
+             "BIN": str(REPO / ".venv" / "bin")},
+        capture_output=True,
+        text=True,
+    )  # fmt: skip
+    assert r.returncode == 2 and "unknown SELECT=best (0 | 1 | agent)" in r.stderr
+    assert not (tmp_path / "s").exists()
+
+
 @pytest.mark.parametrize(
     ("env", "message"),
     [

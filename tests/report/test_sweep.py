@@ -63,6 +63,25 @@ def test_tiny_table1_and_robust_sweeps_end_to_end(tmp_path):
             ev["config"]["checkpoint"] == str(best / "policy.pt")
             and ev["config"]["eval"]["seed_offset"] == 1_000_000
         )
+    # SELECT=agent on the same job: its validation results are kept, each AUV's actor from its own best one
+    job = sweep / "train" / "i1.0_s0"
+    r = subprocess.run(["bash", "-c", f'source {REPO}/launch/common.sh; select_checkpoint {job} 1.0'],
+                       env={**os.environ, "BIN": str(Path(sys.executable).parent), "SELECT": "agent"},
+                       capture_output=True, text=True)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert Path(r.stdout.strip()) == job / "select" / "agents" and "launch: evaluation" not in r.stderr
+    vals = {
+        str(p.parent / "policy.pt"): json.loads(p.read_text())
+        for p in (job / "select").glob("checkpoint-*/validation.json")
+    }
+    chosen = json.loads((job / "select" / "agents" / "chosen.json").read_text())
+    for i, a in enumerate(chosen["agents"]):
+        best = max(
+            sorted(vals),
+            key=lambda k: (vals[k]["per_agent"][i]["success_rate"], vals[k]["mean_success_rate"]),
+        )
+        assert a["success_rate"] == vals[best]["per_agent"][i]["success_rate"]
+    assert (job / "select" / "agents" / "policy.pt").is_file() and (job / "select" / "chosen.txt").is_file()
     report = sweep / "report"
     assert {"report.md", "table1.png", "trajectories.png", "learning_curve.png", "episode.gif"} <= {
         p.name for p in report.iterdir()

@@ -335,3 +335,91 @@ def test_export_of_a_missing_checkpoint_is_named_and_writes_nothing(tmp_path, ca
 
     assert main([str(tmp_path / "nope"), str(tmp_path / "out")]) == 2
     assert "no checkpoint found" in capsys.readouterr().err and not (tmp_path / "out").exists()
+
+
+def _validated(tiny_run, tmp_path, ckpt: str, offset=2000000):
+    """Export one of the tiny run's checkpoints and evaluate it with auv-eval's own code (2 episodes)."""
+    from auv_torchrl.config import compose
+    from auv_torchrl.evaluate import run
+    from auv_torchrl.training.export import export_policy
+
+    out = tmp_path / f"{ckpt}_{offset}"
+    export_policy(tiny_run[0] / "checkpoints" / f"checkpoint-{int(ckpt):012d}", out)
+    cfg = compose(
+        ["policy=checkpoint", "eval.episodes=2", f"eval.seed_offset={offset}", f"eval.output={out}/val.json",
+         "env.camera.size=16", "env.max_steps=40"],
+        config_name="evaluate",
+    )  # fmt: skip
+    cfg.checkpoint = str(out / "policy.pt")
+    run(cfg)
+    return out
+
+
+def _with_rates(path: Path, rates, dest: Path) -> Path:
+    res = json.loads(path.read_text())
+    for a, r in zip(res["per_agent"], rates, strict=True):
+        a["success_rate"] = r
+    res["mean_success_rate"] = sum(rates) / len(rates)
+    dest.write_text(json.dumps(res))
+    return dest
+
+
+def test_per_auv_choice_takes_each_auvs_actor_from_its_best_candidate(tiny_run, tmp_path):
+    """AUV i of the composed policy is AUV i of the candidate its validation rate picked, weights and actions."""
+    from omegaconf import OmegaConf
+
+    from auv_torchrl.agents import load_policy
+    from auv_torchrl.agents.policy_io import read_policy_file
+    from auv_torchrl.envs import make_env_from_cfg
+    from auv_torchrl.training.select import main
+
+    p200, p400 = (_validated(tiny_run, tmp_path, c) for c in ("200", "400"))
+    # AUV1: 200 is better; AUV2: 400 is; AUV3: a tie in rate and mean goes to the later candidate (400)
+    a = _with_rates(p200 / "val.json", [1.0, 0.0, 0.5], tmp_path / "a.json")
+    b = _with_rates(p400 / "val.json", [0.5, 1.0, 0.5], tmp_path / "b.json")
+    assert main([str(tmp_path / "sel"), str(a), str(b)]) == 0
+    chosen = json.loads((tmp_path / "sel" / "chosen.json").read_text())
+    assert [x["policy"] for x in chosen["agents"]] == [str(p / "policy.pt") for p in (p200, p400, p400)]
+    assert chosen["seed_offset"] == 2000000 and chosen["episodes"] == 2
+    mixed, src = read_policy_file(tmp_path / "sel"), [read_policy_file(p) for p in (p200, p400, p400)]
+    stacked = [k for k in mixed["state_dict"] if ".params." in k]
+    assert stacked and mixed["spec"] == src[0]["spec"]
+    for k, v in mixed["state_dict"].items():
+        rows = (
+            [s["state_dict"][k][i] for i, s in enumerate(src)] if k in stacked else [src[0]["state_dict"][k]]
+        )
+        assert all(torch.equal(v[i] if k in stacked else v, r) for i, r in enumerate(rows)), k
+    assert any(not torch.equal(src[0]["state_dict"][k], src[1]["state_dict"][k]) for k in stacked)
+    assert (tmp_path / "sel" / "config.yaml").read_text() == (p200 / "config.yaml").read_text()
+    # acting: each AUV's action is its source's on the same observation
+    env = make_env_from_cfg(OmegaConf.load(tiny_run[0] / "config.yaml"))
+    td = env.reset()
+    logits = [
+        load_policy(p, env).actor(td.clone()).get(("agents", "logits"))
+        for p in (tmp_path / "sel", p200, p400)
+    ]
+    env.close()
+    assert torch.equal(logits[0][0], logits[1][0]) and torch.equal(logits[0][1:], logits[2][1:])
+
+
+def test_per_auv_choice_bad_input_is_named_and_writes_nothing(tiny_run, tmp_path, capsys):
+    from auv_torchrl.agents.policy_io import compose_policy, read_policy_file
+    from auv_torchrl.errors import CheckpointError
+    from auv_torchrl.training.select import main
+
+    p200, other = _validated(tiny_run, tmp_path, "200"), _validated(tiny_run, tmp_path, "400", offset=3000000)
+    out = tmp_path / "sel"
+    assert main([str(out), str(p200 / "val.json"), str(other / "val.json")]) == 2
+    assert "not evaluated on the same episodes (seed_offset: 3000000 vs 2000000)" in capsys.readouterr().err
+    (tmp_path / "x.json").write_text(json.dumps({"policy": "checkpoint", "per_agent": []}))
+    assert main([str(out), str(tmp_path / "x.json")]) == 2
+    assert "x.json is not an auv-eval result" in capsys.readouterr().err
+    assert not out.exists()
+    wrong = read_policy_file(p200)
+    wrong["spec"] = {**wrong["spec"], "image_size": 32}
+    torch.save(wrong, tmp_path / "wrong.pt")
+    with pytest.raises(CheckpointError, match="wrong.pt has network spec"):
+        compose_policy(out / "policy.pt", [p200, p200, tmp_path / "wrong.pt"])
+    with pytest.raises(CheckpointError, match="2 sources for 3 AUVs"):
+        compose_policy(out / "policy.pt", [p200, p200])
+    assert not out.exists()

@@ -78,6 +78,18 @@ def _examples(t: Table):
     return [best[k] for k in sorted(best)]
 
 
+def episode_ranges(results) -> list[str]:
+    """The env seeds of the cells' episodes, as "first..last (labels)", from each eval JSON's config."""
+    found: dict[tuple[int, int], set[str]] = {}
+    for r in results:
+        try:
+            first = int(r.raw["seed"]) + int(r.raw["config"]["eval"]["seed_offset"])
+        except (KeyError, TypeError, ValueError):
+            continue  # an eval JSON without its config: nothing to say
+        found.setdefault((first, first + r.episodes - 1), set()).add(r.label)
+    return [f"{a}..{b} ({', '.join(sorted(v))})" for (a, b), v in sorted(found.items())]
+
+
 def write_markdown(
     path: Path, tables: list[Table], inputs: Inputs, files: dict[str, str], base: Path, partial: bool
 ) -> None:
@@ -93,6 +105,9 @@ def write_markdown(
         "`n/a`: no eval result at that intensity.",
         "",
     ]
+    ranges = episode_ranges(inputs.results)
+    if ranges:
+        out += ["Evaluation episodes (env seeds): " + "; ".join(ranges) + ".", ""]
     if partial:
         out += [
             "**--partial**: some seeds lack some intensities; each cell pools only the seeds it has "

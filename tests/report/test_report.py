@@ -258,6 +258,25 @@ def test_warm_started_runs_and_labelled_evals_are_their_own_row_groups(tmp_path)
     )
 
 
+def test_the_report_names_the_episodes_its_cells_ran_on(tmp_path):
+    """Each eval JSON's env seeds (seed + eval.seed_offset, episodes) are listed, grouped by range."""
+    for name, label, seed, offset, episodes in [("a", "sac-per-auv", 0, 3_000_000, 150),
+                                                ("b", None, 2, 1_000_000, 150), ("c", "los-x", 0, 0, 50)]:  # fmt: skip
+        d = {**eval_json("checkpoint", 0.5, (1, 2, 3)[:3], episodes=episodes, seed=seed), "label": label}
+        d["config"] = {"eval": {"seed_offset": offset}}
+        write(tmp_path / "in" / name / "eval.json", d)
+    write(
+        tmp_path / "in" / "d" / "eval.json", eval_json("los", 1.0, LOS[1.0], seed=0)
+    )  # no config: not listed
+    assert main([str(tmp_path / "in"), "--out", str(tmp_path / "rep")]) == 0
+    line = next(
+        x for x in (tmp_path / "rep" / "report.md").read_text().splitlines() if x.startswith("Evaluation")
+    )
+    assert line == (
+        "Evaluation episodes (env seeds): 0..49 (los-x); 1000002..1000151 (sac); 3000000..3000149 (sac-per-auv)."
+    )
+
+
 def test_a_resumed_runs_own_config_wins_over_its_launch_config(tmp_path):
     """auv-train resume=RUN current.intensity_range=[...] rewrites RUN/config.yaml, not .hydra/config.yaml."""
     run = tmp_path / "cont"

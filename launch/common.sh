@@ -156,9 +156,9 @@ select_checkpoint() {
       [[ -f "$sel/$(basename "$ck")/validation.json" ]] \
         || echo "$sel/$(basename "$ck") $inten $sel/$(basename "$ck")/validation.json"
     done | EPISODES="${VAL_EPISODES:-50}" EVAL_ARGS="eval.seed_offset=${VAL_OFFSET:-2000000} ${EVAL_ARGS:-}" \
-      eval_all >&2
+      eval_all >&2 || return 1  # (errexit does not reach into the caller's $(...))
     if [[ "$SELECT" == agent ]]; then
-      "$PY" -m auv_torchrl.training.select "$sel/agents" "$sel"/checkpoint-*/validation.json >&2
+      "$PY" -m auv_torchrl.training.select "$sel/agents" "$sel"/checkpoint-*/validation.json >&2 || return 1
       best="$sel/agents"
     else
       best="$("$PY" - "$sel" <<'PYEOF'
@@ -168,7 +168,7 @@ if not runs:
     sys.exit(f"select: no validation results in {sys.argv[1]}")
 print(max(runs, key=lambda p: (json.loads(p.read_text())["mean_success_rate"], p.parent.name)).parent)
 PYEOF
-)"
+)" || return 1
     fi
     echo "$best" > "$mark"
   fi

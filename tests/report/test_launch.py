@@ -150,3 +150,20 @@ def test_eval_all_failure_names_its_log_in_a_new_folder(tmp_path):
     log = out.with_suffix(".log")
     assert r.returncode != 0 and f"evaluation of {job} at 0.5 m/s failed (see {log})" in r.stderr
     assert "config.yaml" in log.read_text() and not out.exists()
+
+
+@pytest.mark.parametrize("select", ["1", "agent"])
+def test_a_failed_checkpoint_choice_fails_the_caller_and_records_nothing(tmp_path, select):
+    """select_checkpoint runs inside $(...), where errexit does not reach: a bad validation result must
+    still stop the sweep, not hand on a policy path and record a choice."""
+    job = tmp_path / "job"
+    (job / "checkpoints" / "checkpoint-000000000100").mkdir(parents=True)
+    val = job / "select" / "checkpoint-000000000100"
+    val.mkdir(parents=True)
+    (val / "policy.pt").write_bytes(b"")
+    (val / "validation.json").write_text('{"per_agent": []}')  # kept (a rerun), but not an eval result
+    script = f'set -euo pipefail; source {REPO}/launch/common.sh; p="$(select_checkpoint {job} 1.0)"; echo "got $p"'
+    r = subprocess.run(["bash", "-c", script], env={"PATH": "/usr/bin:/bin", "SELECT": select,
+                       "BIN": str(REPO / ".venv" / "bin")}, capture_output=True, text=True)  # fmt: skip
+    assert r.returncode != 0 and "got " not in r.stdout, r.stdout + r.stderr
+    assert not list((job / "select").glob("chosen*.txt"))

@@ -161,14 +161,7 @@ select_checkpoint() {
       "$PY" -m auv_torchrl.training.select "$sel/agents" "$sel"/checkpoint-*/validation.json >&2 || return 1
       best="$sel/agents"
     else
-      best="$("$PY" - "$sel" <<'PYEOF'
-import json, pathlib, sys
-runs = sorted(pathlib.Path(sys.argv[1]).glob("checkpoint-*/validation.json"))
-if not runs:
-    sys.exit(f"select: no validation results in {sys.argv[1]}")
-print(max(runs, key=lambda p: (json.loads(p.read_text())["mean_success_rate"], p.parent.name)).parent)
-PYEOF
-)" || return 1
+      best="$("$PY" -m auv_torchrl.training.select --best "$sel"/checkpoint-*/validation.json)" || return 1
     fi
     echo "$best" > "$mark"
   fi

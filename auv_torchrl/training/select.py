@@ -1,6 +1,7 @@
 """Each AUV's policy chosen on validation episodes: AUV i acts as the candidate whose AUV i did best there.
 
     python -m auv_torchrl.training.select OUT_DIR VALIDATION_JSON...
+    python -m auv_torchrl.training.select --best VALIDATION_JSON...    # the best whole candidate's dir
 
 Each VALIDATION_JSON is the auv-eval result (policy=checkpoint) of one candidate policy, all on the same
 episodes (intensity, episode count, seed, seed_offset) of the same env. Each AUV has its own actor, so a
@@ -57,7 +58,8 @@ def choose(cands: list[dict]) -> list[int]:
     return [max(order, key=lambda c: (cands[c]["per_agent"][i], cands[c]["mean"], c)) for i in range(n)]
 
 
-def select_agents(out_dir: str | Path, results: list) -> dict:
+def read_candidates(results: list) -> list[dict]:
+    """Every result read and checked: trained checkpoints, evaluated on the same episodes."""
     if not results:
         raise CheckpointError("select: no validation results given")
     cands = [read_candidate(Path(p)) for p in results]
@@ -74,6 +76,17 @@ def select_agents(out_dir: str | Path, results: list) -> dict:
                 )
         if len(c["per_agent"]) != len(cands[0]["per_agent"]):
             raise CheckpointError(f"select: {c['json']} has another number of AUVs than {cands[0]['json']}")
+    return cands
+
+
+def best_whole(results: list) -> Path:
+    """launch SELECT=1: the dir of the candidate with the highest mean success (a tie: the later one)."""
+    cands = read_candidates(results)
+    return _run_dir(cands[max(range(len(cands)), key=lambda c: (cands[c]["mean"], c))]["policy"])
+
+
+def select_agents(out_dir: str | Path, results: list) -> dict:
+    cands = read_candidates(results)
     picks = choose(cands)
     first_cfg = _run_dir(cands[picks[0]]["policy"]) / "config.yaml"
     if not first_cfg.is_file():
@@ -105,10 +118,20 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="python -m auv_torchrl.training.select", description=__doc__.split("\n")[0]
     )
-    p.add_argument("out_dir", help="where policy.pt, config.yaml and chosen.json go")
+    p.add_argument(
+        "--best",
+        action="store_true",
+        help="no OUT_DIR: print the dir of the candidate best on mean success (launch SELECT=1)",
+    )
+    p.add_argument("out_dir", nargs="?", help="where policy.pt, config.yaml and chosen.json go")
     p.add_argument("results", nargs="+", help="auv-eval JSON of each candidate on the validation episodes")
     args = p.parse_args(argv)
+    if not args.best and args.out_dir is None:
+        p.error("give OUT_DIR and at least one VALIDATION_JSON (or --best)")
     try:
+        if args.best:
+            print(best_whole([args.out_dir, *args.results] if args.out_dir else args.results))
+            return 0
         chosen = select_agents(args.out_dir, args.results)
     except CheckpointError as exc:
         print(exc, file=sys.stderr)

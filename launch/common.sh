@@ -135,38 +135,55 @@ eval_all() {
     else echo "launch: evaluation of $1 at $2 m/s failed (see $log)" >&2; exit 1; fi' _
 }
 
-# select_checkpoint JOB_DIR INTENSITY: prints the dir of the policy to evaluate for JOB_DIR. With SELECT=1, every
-# kept checkpoint of the job is exported (auv_torchrl.training.export) to JOB_DIR/select/<checkpoint>/ and
-# evaluated on VAL_EPISODES validation episodes at INTENSITY (env seeds from VAL_OFFSET: disjoint from the
-# Table 1 episodes and from training); the highest mean success wins (a tie: the later checkpoint), recorded
-# in JOB_DIR/select/chosen.txt. SELECT=agent: the same validation, then each AUV's actor from the checkpoint
-# where that AUV did best, composed into JOB_DIR/select/agents/ (its chosen.json says which; recorded in
-# chosen_agents.txt). A checkpoint's validation.json already there (a rerun) is kept.
-# With SELECT=0 (default) the job dir itself (its final policy.pt).
-select_checkpoint() {
-  local job="$1" inten="$2" sel="$1/select" ck best mark="$1/select/chosen.txt"
-  [[ "${SELECT:-0}" != 0 ]] || { echo "$job"; return 0; }
-  [[ "$SELECT" == agent ]] && mark="$sel/chosen_agents.txt"
+# select_pool OUT INTENSITY JOB...: prints the dir of the policy to evaluate at INTENSITY, chosen among the kept
+# checkpoints of the JOBs (SELECT=1 | agent). Each checkpoint is exported once (auv_torchrl.training.export) to
+# JOB/select/<checkpoint>/ and evaluated on VAL_EPISODES validation episodes at INTENSITY (env seeds from
+# VAL_OFFSET: disjoint from the Table 1 episodes and from training) into validation_i<INTENSITY>.json there; a
+# result already there (a rerun, another pool) is kept. SELECT=1: the highest mean success wins (a tie: the later
+# candidate); SELECT=agent: each AUV's actor from the candidate where that AUV did best, composed into
+# OUT/agents/ (its chosen.json says which). The choice is recorded in OUT/chosen.txt (chosen_agents.txt).
+select_pool() {
+  local out="$1" inten="$2" job ck e best mark vals=()
+  shift 2
+  mark="$out/chosen.txt"
+  [[ "$SELECT" == agent ]] && mark="$out/chosen_agents.txt"
   if [[ ! -f "$mark" ]]; then
-    mkdir -p "$sel"
-    for ck in "$job"/checkpoints/checkpoint-*/; do
-      ck="${ck%/}"
-      [[ -f "$sel/$(basename "$ck")/policy.pt" ]] \
-        || "$PY" -m auv_torchrl.training.export "$ck" "$sel/$(basename "$ck")" > /dev/null
-      [[ -f "$sel/$(basename "$ck")/validation.json" ]] \
-        || echo "$sel/$(basename "$ck") $inten $sel/$(basename "$ck")/validation.json"
+    for job in "$@"; do
+      for ck in "$job"/checkpoints/checkpoint-*/; do
+        [[ -d "$ck" ]] || { echo "launch: $job has no kept checkpoint to choose from" >&2; return 1; }
+        e="$job/select/$(basename "$ck")"
+        vals+=("$e/validation_i$inten.json")
+      done
+    done
+    for ck in "${vals[@]}"; do
+      e="$(dirname "$ck")"
+      [[ -f "$e/policy.pt" ]] || "$PY" -m auv_torchrl.training.export \
+        "$(dirname "$(dirname "$e")")/checkpoints/$(basename "$e")" "$e" > /dev/null || return 1
+      [[ -f "$ck" ]] || echo "$e $inten $ck"
     done | EPISODES="${VAL_EPISODES:-50}" EVAL_ARGS="eval.seed_offset=${VAL_OFFSET:-2000000} ${EVAL_ARGS:-}" \
       eval_all >&2 || return 1  # (errexit does not reach into the caller's $(...))
+    mkdir -p "$out"
     if [[ "$SELECT" == agent ]]; then
-      "$PY" -m auv_torchrl.training.select "$sel/agents" "$sel"/checkpoint-*/validation.json >&2 || return 1
-      best="$sel/agents"
+      "$PY" -m auv_torchrl.training.select "$out/agents" "${vals[@]}" >&2 || return 1
+      best="$out/agents"
     else
-      best="$("$PY" -m auv_torchrl.training.select --best "$sel"/checkpoint-*/validation.json)" || return 1
+      best="$("$PY" -m auv_torchrl.training.select --best "${vals[@]}")" || return 1
     fi
     echo "$best" > "$mark"
   fi
   cat "$mark"
 }
+
+# select_checkpoint JOB_DIR INTENSITY: the dir of JOB_DIR's policy to evaluate at INTENSITY: with SELECT=0
+# (default) the job dir itself (its final policy.pt), else select_pool among its own kept checkpoints
+# (recorded in JOB_DIR/select/).
+select_checkpoint() {
+  [[ "${SELECT:-0}" != 0 ]] || { echo "$1"; return 0; }
+  select_pool "$1/select" "$2" "$1"
+}
+
+# checkpoint_of EXPORT_DIR: the checkpoint an exported candidate (JOB/select/<checkpoint>) came from
+checkpoint_of() { echo "$(dirname "$(dirname "$1")")/checkpoints/$(basename "$1")"; }
 
 # los and random at every intensity, same episodes, held-out seeds (first seed) and env as the trained runs
 eval_baselines() {

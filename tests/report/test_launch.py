@@ -161,7 +161,7 @@ def test_a_failed_checkpoint_choice_fails_the_caller_and_records_nothing(tmp_pat
     val = job / "select" / "checkpoint-000000000100"
     val.mkdir(parents=True)
     (val / "policy.pt").write_bytes(b"")
-    (val / "validation.json").write_text('{"per_agent": []}')  # kept (a rerun), but not an eval result
+    (val / "validation_i1.0.json").write_text('{"per_agent": []}')  # kept (a rerun), but not an eval result
     script = f'set -euo pipefail; source {REPO}/launch/common.sh; p="$(select_checkpoint {job} 1.0)"; echo "got $p"'
     r = subprocess.run(["bash", "-c", script], env={"PATH": "/usr/bin:/bin", "SELECT": select,
                        "BIN": str(REPO / ".venv" / "bin")}, capture_output=True, text=True)  # fmt: skip

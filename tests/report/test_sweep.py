@@ -54,7 +54,7 @@ def test_tiny_table1_and_robust_sweeps_end_to_end(tmp_path):
         assert list((sweep / "train" / job / "eval").glob("step_*.json"))  # the learning curve
         # SELECT=1: each kept checkpoint validated on episodes of its own, the best one evaluated
         sel = sweep / "train" / job / "select"
-        vals = {p.parent: json.loads(p.read_text()) for p in sel.glob("checkpoint-*/validation.json")}
+        vals = {p.parent: json.loads(p.read_text()) for p in sel.glob("checkpoint-*/validation_i*.json")}
         assert len(vals) == 2 and all(v["config"]["eval"]["seed_offset"] == 2_000_000 for v in vals.values())
         best = max(vals, key=lambda p: (vals[p]["mean_success_rate"], p.name))
         assert Path((sel / "chosen.txt").read_text().strip()) == best
@@ -72,7 +72,7 @@ def test_tiny_table1_and_robust_sweeps_end_to_end(tmp_path):
     assert Path(r.stdout.strip()) == job / "select" / "agents" and "launch: evaluation" not in r.stderr
     vals = {
         str(p.parent / "policy.pt"): json.loads(p.read_text())
-        for p in (job / "select").glob("checkpoint-*/validation.json")
+        for p in (job / "select").glob("checkpoint-*/validation_i1.0.json")
     }
     chosen = json.loads((job / "select" / "agents" / "chosen.json").read_text())
     for i, a in enumerate(chosen["agents"]):

@@ -85,6 +85,9 @@ def test_unknown_select_is_named(tmp_path):
         ({"LAUNCHER": "slurm"}, "LAUNCHER=slurm is not supported"),
         ({"BASE_RUN": "/nonexistent/run"}, "BASE_RUN=/nonexistent/run has no policy.pt"),
         ({"BASE_RUN": "/nonexistent/run", "SEEDS": "0,1"}, "BASE_RUN is one run: give one seed"),
+        ({"WARM": "0.6"}, "WARM=0.6 must be among INTENSITIES=0.25,0.5,0.75,1.0 without BASE"),
+        ({"WARM": "0.5"}, "WARM=0.5 must be among INTENSITIES=0.25,0.5,0.75,1.0 without BASE"),
+        ({"WARM": "1.0;0.75"}, "WARM=1.0;0.75 is not a comma-separated list of intensities"),
     ],
 )
 def test_curriculum_bad_settings_are_named_before_anything_runs(tmp_path, env, message):

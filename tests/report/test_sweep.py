@@ -157,3 +157,44 @@ def test_tiny_curriculum_end_to_end(tmp_path):
     base = json.loads((again / "base_s0" / "eval.json").read_text())
     assert base["intensity"] == 0.5 and base["label"] == "sac-curriculum"
     assert base["config"]["eval"]["seed_offset"] == 5000  # EVAL_ARGS: e.g. validation episodes
+
+
+@pytest.mark.slow
+def test_tiny_per_auv_procedure_end_to_end(tmp_path):
+    """SELECT=agent WARM=1.0: the base at 0.5 m/s, one warm start at 1.0 from the base's checkpoint best on
+    validation, 0.75 m/s without a stage; each cell's actors chosen per AUV among the base's and (at 1.0) the
+    stage's kept checkpoints, on validation episodes at that intensity."""
+    sweep = tmp_path / "proc"
+    _run("curriculum.sh", tmp_path, SWEEP_DIR=str(sweep), INTENSITIES="0.5,0.75,1.0", BASE_FRAMES="100",
+         STEP_FRAMES="100", FRAMES="", BASELINES="0", EVAL_JOBS="2", SELECT="agent", WARM="1.0",
+         WARMUP_UPDATES="2", KEEP="2", VAL_EPISODES="2")  # fmt: skip
+    train, sel = sweep / "train", sweep / "select"
+    assert sorted(p.name for p in train.iterdir() if p.is_dir()) == ["i0.5_s0", "i1.0_s0"]
+    base_val = {
+        p: json.loads(p.read_text()) for p in (train / "i0.5_s0" / "select").glob("*/validation_i0.5.json")
+    }
+    start = max(base_val, key=lambda p: (base_val[p]["mean_success_rate"], p.parent.name)).parent
+    assert Path((sel / "i0.5_s0" / "chosen.txt").read_text().strip()) == start
+    step = yaml.safe_load((train / "i1.0_s0" / ".hydra" / "config.yaml").read_text())
+    assert Path(step["init_from"]) == train / "i0.5_s0" / "checkpoints" / start.name
+    assert step["algo"]["critic_warmup_updates"] == 2 and step["checkpoint"]["keep"] == 2
+    for inten, jobs, out in (
+        ("0.5", ["i0.5_s0"], train / "i0.5_s0" / "eval.json"),
+        ("0.75", ["i0.5_s0"], sweep / "transfer" / "i0.75_s0" / "eval.json"),
+        ("1.0", ["i0.5_s0", "i1.0_s0"], train / "i1.0_s0" / "eval.json"),
+    ):
+        chosen = json.loads((sel / f"i{inten}_s0" / "agents" / "chosen.json").read_text())
+        vals = [train / j / "select" / ck / f"validation_i{inten}.json" for j in jobs
+                for ck in ("checkpoint-000000000050", "checkpoint-000000000100")]  # fmt: skip
+        assert chosen["candidates"] == [str(v) for v in vals] and chosen["seed_offset"] == 2_000_000
+        res = [json.loads(v.read_text()) for v in vals]
+        for i, a in enumerate(chosen["agents"]):
+            best = max(range(len(res)), key=lambda c: (res[c]["per_agent"][i]["success_rate"],
+                                                       res[c]["mean_success_rate"], c))  # fmt: skip
+            assert a["validation"] == str(vals[best])
+        ev = json.loads(out.read_text())
+        assert ev["config"]["checkpoint"] == str(sel / f"i{inten}_s0" / "agents" / "policy.pt")
+        assert ev["intensity"] == float(inten) and ev["config"]["eval"]["seed_offset"] == 1_000_000
+    rows = md_rows((sweep / "report" / "report.md").read_text(), "## sac-curriculum beside the letter")
+    ev = json.loads((sweep / "transfer" / "i0.75_s0" / "eval.json").read_text())
+    assert rows["AUV2"][4] == cell_text(round(ev["per_agent"][1]["success_rate"] * 2), 2)

@@ -1,4 +1,4 @@
-# Shared by launch/table1.sh and launch/robust.sh (sourced, not run). Settings come from the environment:
+# Shared by launch/table1.sh, robust.sh and curriculum.sh (sourced, not run). Settings come from the environment:
 #   INTENSITIES  current intensities (m/s), comma-separated        default 0.25,0.5,0.75,1.0
 #   SEEDS        training seeds, comma-separated                    default 0
 #   FRAMES       collector.total_frames per run (empty: the recipe's default)

@@ -4,11 +4,12 @@
     python -m auv_torchrl.training.select --best VALIDATION_JSON...    # the best whole candidate's dir
 
 Each VALIDATION_JSON is the auv-eval result (policy=checkpoint) of one candidate policy, all on the same
-episodes (intensity, episode count, seed, seed_offset) of the same env. Each AUV has its own actor, so a
+episodes (intensity, episode count, seed, seed_offset) of the same env and current settings. Each AUV has its own actor, so a
 policy can take AUV i's actor from one candidate and AUV j's from another. Rule, for AUV i: the highest
 success rate of AUV i; a tie goes to the higher mean success rate, then to the later argument.
 OUT_DIR gets policy.pt (auv_torchrl.agents.policy_io.compose_policy), the config.yaml of AUV 1's
-candidate (what the launchers' job_config reads), and chosen.json (the rule's inputs and choice).
+candidate (what the launchers' job_config reads), and chosen.json (the rule's inputs and choice), all
+written in a hidden sibling dir and renamed into place: OUT_DIR is never half-written.
 Validation episodes must be disjoint from the ones the result is then reported on (launch/common.sh
 uses eval.seed_offset=2000000; Table 1's are 1000000..).
 """
@@ -17,8 +18,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 from auv_torchrl.agents.policy_io import compose_policy
@@ -40,6 +43,7 @@ def read_candidate(path: Path) -> dict:
                 **{k: res[k] for k in SAME},
                 "seed_offset": cfg["eval"]["seed_offset"],
                 "env": cfg["env"],
+                "current": cfg["current"],
             },
             "kind": cfg["policy"],
         }
@@ -102,11 +106,24 @@ def select_agents(out_dir: str | Path, results: list) -> dict:
         "candidates": [c["json"] for c in cands],
     }  # fmt: skip
     out = Path(out_dir)
-    compose_policy(
-        out / "policy.pt", [cands[c]["policy"] for c in picks], meta={"selected": chosen["agents"]}
-    )
-    shutil.copyfile(first_cfg, out / "config.yaml")
-    (out / "chosen.json").write_text(json.dumps(chosen, indent=2) + "\n")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))  # all three files, then one rename
+    try:
+        compose_policy(
+            tmp / "policy.pt", [cands[c]["policy"] for c in picks], meta={"selected": chosen["agents"]}
+        )
+        shutil.copyfile(first_cfg, tmp / "config.yaml")
+        (tmp / "chosen.json").write_text(json.dumps(chosen, indent=2) + "\n")
+        if out.exists():  # a rerun: the old choice goes only once the new one is complete
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
+            os.replace(out, old / out.name)
+            os.replace(tmp, out)
+            shutil.rmtree(old)
+        else:
+            os.replace(tmp, out)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp)
     return chosen
 
 

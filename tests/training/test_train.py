@@ -423,3 +423,27 @@ def test_per_auv_choice_bad_input_is_named_and_writes_nothing(tiny_run, tmp_path
     with pytest.raises(CheckpointError, match="2 sources for 3 AUVs"):
         compose_policy(out / "policy.pt", [p200, p200])
     assert not out.exists()
+    # another current group (beyond the intensity) is other episodes too
+    res = json.loads((p200 / "val.json").read_text())
+    res["config"]["current"] = {**res["config"]["current"], "scale": 2.0}
+    (tmp_path / "cur.json").write_text(json.dumps(res))
+    assert main([str(out), str(p200 / "val.json"), str(tmp_path / "cur.json")]) == 2
+    assert "(current: " in capsys.readouterr().err
+    # a failure while composing (a candidate's policy.pt of another network) leaves neither OUT_DIR nor a
+    # temporary dir beside it, and a rerun over an old choice replaces it whole or not at all
+    (tmp_path / "w").mkdir()
+    torch.save(wrong, tmp_path / "w" / "policy.pt")
+    res = json.loads((p200 / "val.json").read_text())
+    res["config"]["checkpoint"] = str(tmp_path / "w" / "policy.pt")
+    bad = _with_rates(p200 / "val.json", [0.0, 0.0, 1.0], tmp_path / "low.json")
+    (tmp_path / "wrong.json").write_text(
+        json.dumps({**res, "per_agent": json.loads(bad.read_text())["per_agent"]})
+    )
+    good = _with_rates(p200 / "val.json", [1.0, 1.0, 0.0], tmp_path / "good.json")  # AUV3 from the wrong one
+    assert main([str(out), str(good), str(tmp_path / "wrong.json")]) == 2
+    assert "network spec" in capsys.readouterr().err
+    assert not out.exists() and not list(tmp_path.glob(".sel.*"))
+    assert main([str(out), str(good)]) == 0
+    before = (out / "chosen.json").read_text()
+    assert main([str(out), str(good), str(tmp_path / "wrong.json")]) == 2
+    assert (out / "chosen.json").read_text() == before and not list(tmp_path.glob(".sel.*"))

@@ -102,9 +102,16 @@ def test_tiny_table1_and_robust_sweeps_end_to_end(tmp_path):
 
     robust = tmp_path / "robust"
     r = _run("robust.sh", tmp_path, SWEEP_DIR=str(robust), INTENSITIES="0.25,1.0", BASELINES="0", REPORT="0",
-             EVAL_JOBS="2")  # fmt: skip
+             EVAL_JOBS="2", SELECT="agent", VAL_EPISODES="2")  # fmt: skip
     evals = sorted(p.name for p in (robust / "train" / "dr_s0").glob("eval_i*.json"))
     assert evals == ["eval_i0.25.json", "eval_i1.0.json"]
+    for inten in ("0.25", "1.0"):  # SELECT=agent: one choice per intensity, on validation episodes there
+        sel = robust / "train" / "dr_s0" / "select"
+        chosen = json.loads((sel / f"i{inten}" / "agents" / "chosen.json").read_text())
+        assert chosen["intensity"] == float(inten) and len(chosen["candidates"]) == 2
+        assert all(Path(c).name == f"validation_i{inten}.json" for c in chosen["candidates"])
+        ev = json.loads((robust / "train" / "dr_s0" / f"eval_i{inten}.json").read_text())
+        assert ev["config"]["checkpoint"] == str(sel / f"i{inten}" / "agents" / "policy.pt")
     for inten in ("0.25", "1.0"):  # two evaluations at once, each logged beside its JSON
         log = (robust / "train" / "dr_s0" / f"eval_i{inten}.log").read_text()
         assert f"policy=checkpoint intensity={inten} episodes=2" in log

@@ -82,7 +82,7 @@ pool_jobs() {  # pool_jobs INTENSITY: the runs whose kept checkpoints are candid
   while [[ -n "${PARENT[$i]:-}" ]]; do chain=("${JOB[$i]}" ${chain[@]+"${chain[@]}"}); i="${PARENT[$i]}"; done
   printf '%s\n' "$base_job" ${chain[@]+"${chain[@]}"}
 }
-cell_policy() {  # cell_policy INTENSITY: the policy dir evaluated there (SELECT=0: the stage's run, else the base's)
+cell_policy() {  # cell_policy INTENSITY: the policy dir evaluated there (SELECT=0: its stage, or the base without one)
   local jobs
   [[ "${SELECT:-0}" == 0 ]] && { echo "${JOB[$1]:-$base_job}"; return 0; }
   mapfile -t jobs < <(pool_jobs "$1")

@@ -135,6 +135,9 @@ eval_all() {
     else echo "launch: evaluation of $1 at $2 m/s failed (see $log)" >&2; exit 1; fi' _
 }
 
+# checkpoint_of EXPORT_DIR: the checkpoint an exported candidate (JOB/select/<checkpoint>) came from
+checkpoint_of() { echo "$(dirname "$(dirname "$1")")/checkpoints/$(basename "$1")"; }
+
 # select_pool OUT INTENSITY JOB...: prints the dir of the policy to evaluate at INTENSITY, chosen among the kept
 # checkpoints of the JOBs (SELECT=1 | agent). Each checkpoint is exported once (auv_torchrl.training.export) to
 # JOB/select/<checkpoint>/ and evaluated on VAL_EPISODES validation episodes at INTENSITY (env seeds from
@@ -157,8 +160,8 @@ select_pool() {
     done
     for ck in "${vals[@]}"; do
       e="$(dirname "$ck")"
-      [[ -f "$e/policy.pt" ]] || "$PY" -m auv_torchrl.training.export \
-        "$(dirname "$(dirname "$e")")/checkpoints/$(basename "$e")" "$e" > /dev/null || return 1
+      [[ -f "$e/policy.pt" ]] || "$PY" -m auv_torchrl.training.export "$(checkpoint_of "$e")" "$e" > /dev/null \
+        || return 1
       [[ -f "$ck" ]] || echo "$e $inten $ck"
     done | EPISODES="${VAL_EPISODES:-50}" EVAL_ARGS="eval.seed_offset=${VAL_OFFSET:-2000000} ${EVAL_ARGS:-}" \
       eval_all >&2 || return 1  # (errexit does not reach into the caller's $(...))
@@ -181,9 +184,6 @@ select_checkpoint() {
   [[ "${SELECT:-0}" != 0 ]] || { echo "$1"; return 0; }
   select_pool "$1/select" "$2" "$1"
 }
-
-# checkpoint_of EXPORT_DIR: the checkpoint an exported candidate (JOB/select/<checkpoint>) came from
-checkpoint_of() { echo "$(dirname "$(dirname "$1")")/checkpoints/$(basename "$1")"; }
 
 # los and random at every intensity, same episodes, held-out seeds (first seed) and env as the trained runs
 eval_baselines() {

@@ -15,6 +15,12 @@ class CameraConfig:
     view_range: float = 12.0  # pipe_in_view: a pipe point farther than this (m) is lost in the murk
     fog_start: float = 3.0  # murky water: fog from this distance (m) ...
     fog_end: float = 15.0  # ... to fully opaque at this one
+    # backend=raycast only (docs/CAMERA.md): the water between the camera and what it sees
+    water: str = "fog"  # fog: OpenGL's linear fog above (the opengl look) | exponential: the optics below
+    attenuation: list[float] = field(default_factory=lambda: [0.40, 0.14, 0.12])  # 1/m per (R, G, B)
+    backscatter: list[float] = field(
+        default_factory=lambda: [0.14, 0.14, 0.14]
+    )  # 1/m, towards the water colour
 
 
 @dataclass

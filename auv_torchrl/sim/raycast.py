@@ -59,26 +59,85 @@ def geom_colours(model: mujoco.MjModel) -> np.ndarray:
     """
     out = np.zeros((model.ngeom + 1, 3), dtype=np.float64)
     for g in range(model.ngeom):
-        rgba = np.asarray(model.geom_rgba[g], dtype=np.float32)
-        mat = int(model.geom_matid[g])
-        if mat >= 0 and np.array_equal(rgba, _MJ_DEFAULT_RGBA):
-            rgba = np.asarray(model.mat_rgba[mat], dtype=np.float32)
-        rgb = rgba[:3].astype(np.float64)
-        if mat >= 0:
-            rgb = rgb * _texture_mean(model, mat)
-        out[g] = rgb
+        out[g] = _base_rgb(model, g)
+        texels = _rgb_texels(model, int(model.geom_matid[g]))
+        if texels is not None:
+            out[g] *= texels.reshape(-1, 3).mean(axis=0) / 255.0
     return out
 
 
-def _texture_mean(model: mujoco.MjModel, mat: int) -> np.ndarray:
+def _base_rgb(model: mujoco.MjModel, g: int) -> np.ndarray:
+    rgba = np.asarray(model.geom_rgba[g], dtype=np.float32)
+    mat = int(model.geom_matid[g])
+    if mat >= 0 and np.array_equal(rgba, _MJ_DEFAULT_RGBA):
+        rgba = np.asarray(model.mat_rgba[mat], dtype=np.float32)
+    return rgba[:3].astype(np.float64)
+
+
+def _rgb_texels(model: mujoco.MjModel, mat: int) -> np.ndarray | None:
+    """The material's RGB texture as float [H, W, 3] in 0..255 (None: no material or no RGB texture)."""
+    if mat < 0:
+        return None
     texid = np.atleast_1d(model.mat_texid[mat])
     tex = int(texid[mujoco.mjtTextureRole.mjTEXROLE_RGB] if texid.size > 1 else texid[0])
     if tex < 0 or int(model.tex_nchannel[tex]) < 3:
-        return np.ones(3)
+        return None
     adr, nch = int(model.tex_adr[tex]), int(model.tex_nchannel[tex])
-    n = int(model.tex_width[tex]) * int(model.tex_height[tex]) * nch
-    texels = np.asarray(model.tex_data[adr : adr + n], dtype=np.float64).reshape(-1, nch)[:, :3]
-    return texels.mean(axis=0) / 255.0
+    h, w = int(model.tex_height[tex]), int(model.tex_width[tex])
+    texels = np.asarray(model.tex_data[adr : adr + h * w * nch], dtype=np.float64)
+    return texels.reshape(h, w, nch)[..., :3]
+
+
+class PlaneTextures:
+    """The 2D textures of the planes a camera can hit, sampled at the hit points as MuJoCo maps them.
+
+    MuJoCo's OpenGL maps a plane of half-sizes (sx, sy) with `texrepeat` (rx, ry) (texuniform false) by
+    u = (x + sx) rx / (2 sx) and v = (sy - y) ry / (2 sy) in the plane's frame, texel (row, col) =
+    (floor(frac(v) H), floor(frac(u) W)) (matched to MuJoCo's renderer in tests). Samples are nearest-texel;
+    OpenGL filters (so far texels blur to the mean there). Planes of size 0 or with texuniform keep the
+    texture's mean colour. The texels are extra columns of the camera's colour table (`columns`, from
+    `offset` on); `index` turns per-pixel hit geoms into columns of that table.
+    """
+
+    def __init__(self, model: mujoco.MjModel, geom_ids: np.ndarray, offset: int):
+        self.entries = []
+        self.miss = offset - 1  # the colour table's black column, for a miss (-1)
+        cols = []
+        for g in geom_ids:
+            mat = int(model.geom_matid[g])
+            if int(model.geom_type[g]) != int(mujoco.mjtGeom.mjGEOM_PLANE) or mat < 0:
+                continue
+            texels = _rgb_texels(model, mat)
+            sx, sy = (float(v) for v in model.geom_size[g][:2])
+            if texels is None or sx <= 0 or sy <= 0 or bool(model.mat_texuniform[mat]):
+                continue
+            h, w = texels.shape[:2]
+            rx, ry = (float(v) for v in model.mat_texrepeat[mat])
+            scale = np.array([rx / (2 * sx), -ry / (2 * sy)])  # (u, v) per metre of local (x, y)
+            self.entries.append((int(g), offset, scale, np.array([rx / 2, ry / 2]), np.array([w, h])))
+            cols.append(texels.reshape(-1, 3) * _base_rgb(model, g))  # 0..255, row-major texels
+            offset += h * w
+        self.columns = np.concatenate(cols).T if cols else np.zeros((3, 0))
+
+    def index(self, data, geomid, dist, pnt, vec, out) -> None:
+        """Colour-table columns [n] int into `out`: `geomid` (a miss, -1, is the last column), or the sampled
+        texel's column where the ray hit a textured plane. `dist` must be finite (misses clamped far)."""
+        np.copyto(out, geomid)
+        out[geomid < 0] = self.miss
+        for g, offset, scale, shift, wh in self.entries:
+            mask = geomid == g
+            if not mask.any():
+                continue
+            rot = data.geom_xmat[g].reshape(3, 3)[:, :2] * scale  # world -> (u, v) per metre
+            uv = vec @ rot
+            uv *= dist[:, None]
+            uv += (pnt - data.geom_xpos[g]) @ rot + shift  # u = (x + sx) rx / 2sx, v = (sy - y) ry / 2sy
+            uv -= np.floor(uv)
+            uv *= wh
+            cr = uv.astype(np.int64)
+            np.minimum(cr, wh - 1, out=cr)
+            texel = cr[:, 1] * wh[0] + cr[:, 0] + offset
+            np.copyto(out, texel, where=mask, casting="unsafe")
 
 
 _FLAT_TYPES = {
@@ -206,6 +265,9 @@ class RaycastCamera:
         flg_static: bool = True,
         flatten: bool = True,
         cull: bool = True,
+        lighting: str = "lambert",
+        textures: bool = False,
+        fog=None,
     ):
         self.model = model
         self.cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera_name)
@@ -227,6 +289,11 @@ class RaycastCamera:
         if self.noise_std < 0 or not 0.0 <= self.ambient <= 1.0:
             raise ConfigError("raycast camera: noise_std must be >= 0 and ambient in [0, 1]")
         self.rng = np.random.default_rng(seed)
+        self.fog = None if fog is None else tuple(float(v) for v in fog)
+        if self.fog is not None and not (len(self.fog) == 2 and 0.0 <= self.fog[0] < self.fog[1]):
+            raise ConfigError(f"raycast camera: fog must be (start, end) with 0 <= start < end, got {fog!r}")
+        self._dirs_cam = camera_ray_directions(self.height, self.width, self.fovy)
+        self._eye_depth = np.ascontiguousarray(-self._dirs_cam[:, 2], dtype=np.float32)  # depth per metre
         self.max_distance = float(self.visibility() if max_distance is None else max_distance)
         self.geomgroup = None if geomgroup is None else np.asarray(geomgroup, dtype=np.uint8).reshape(-1)
         if self.geomgroup is not None and self.geomgroup.size != mujoco.mjNGROUP:
@@ -234,14 +301,19 @@ class RaycastCamera:
         self.flg_static = bool(flg_static)
         self._light_dir = None if light_dir is None else _unit(light_dir)
         self._light_id = _first_directional_light(model)
+        if lighting not in ("lambert", "mujoco"):
+            raise ConfigError(f"raycast camera: lighting must be 'lambert' or 'mujoco', got {lighting!r}")
+        self.lighting = lighting
+        if lighting == "mujoco":
+            self._mj_lights = MujocoLights(model)
         visible = ray_visible_geoms(model, self.geomgroup, self.flg_static, self.exclude_body_id)
+        self.textures = PlaneTextures(model, visible, model.ngeom + 1) if textures else None
         self.flat = FlatScene(model, visible) if flatten and FlatScene.supports(model, visible) else None
         self._frustum = frustum_planes(self.height, self.width, self.fovy) if cull else None
         has_plane = bool(np.any(model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE))
         self._direct_cutoff = 1e10 if has_plane else self.max_distance  # see FlatScene on plane radii
 
         n = self.height * self.width
-        self._dirs_cam = camera_ray_directions(self.height, self.width, self.fovy)
         self._vec = np.empty((n, 3))
         self._geomid = np.empty(n, dtype=np.int32)
         self._dist = np.empty(n)
@@ -250,7 +322,11 @@ class RaycastCamera:
         self.depth = self._dist.reshape(self.height, self.width)
         # Shading works channel-major ([3, n]: long inner loops) in float32, 0..255 units.
         f32 = np.float32
-        self._colour = np.ascontiguousarray(255.0 * geom_colours(model).T, dtype=f32)  # [3, ngeom + 1]
+        colour = 255.0 * geom_colours(model).T  # [3, ngeom + 1]; textured planes' texels after it
+        if self.textures is not None:
+            colour = np.concatenate([colour, self.textures.columns], axis=1)
+            self._column = np.empty(n, dtype=np.int64)
+        self._colour = np.ascontiguousarray(colour, dtype=f32)
         self._neg_coef = -np.concatenate([self.attenuation, self.backscatter]).astype(f32)[:, None]
         self._water255 = (255.0 * self.water_rgb).astype(f32)[:, None]
         self._water_half = self._water255 + f32(0.5)
@@ -276,7 +352,10 @@ class RaycastCamera:
     def visibility(self) -> float:
         """Distance (m) beyond which a surface changes no pixel by half a grey level: the ray cutoff.
 
-        Both exp(-c d) * 255 and the missing backscatter water * exp(-b d) * 255 are below 0.5 there."""
+        Both exp(-c d) * 255 and the missing backscatter water * exp(-b d) * 255 are below 0.5 there. With
+        `fog`, the distance at which the most oblique ray reaches the fog's end depth: all water beyond."""
+        if self.fog is not None:
+            return float(self.fog[1] / self._eye_depth.min())
         c, b = self.attenuation.min(), self.backscatter.min()
         if c <= 0 or b <= 0:
             return 1e6  # clear water in some channel: everything stays visible
@@ -287,7 +366,7 @@ class RaycastCamera:
 
     def cast(self, data: mujoco.MjData) -> np.ndarray:
         """Cast the rays from the camera's current pose; returns `geom_ids` [H, W] (-1 where nothing is hit)."""
-        rot = data.cam_xmat[self.cam_id].reshape(3, 3)
+        self._rot = rot = data.cam_xmat[self.cam_id].reshape(3, 3)
         np.matmul(self._dirs_cam, rot.T, out=self._vec)
         pnt, vec = data.cam_xpos[self.cam_id], self._vec.reshape(-1)
         flat = self.flat
@@ -318,27 +397,33 @@ class RaycastCamera:
     def render(self, data: mujoco.MjData, out: np.ndarray | None = None) -> np.ndarray:
         """Cast and shade; returns a uint8 [H, W, 3] image (written into `out`, C-contiguous, when given)."""
         self.cast(data)
-        rgb, expo, tmp, shade = self._rgb, self._expo, self._tmp, self._shade32
-        # Lambert: ambient + (1 - ambient) * max(0, n . -l); unit normals keep it <= 1
-        if self._light_fixed is None:
-            np.negative(self.light_direction(data), out=self._neg_light)
-        np.matmul(self._normal, self._neg_light, out=self._shade)
-        np.maximum(self._shade, 0.0, out=shade)
-        shade *= 1.0 - self.ambient
-        shade += self.ambient
+        rgb, expo, tmp = self._rgb, self._expo, self._tmp
         np.minimum(self._dist, _FAR, out=self._dist32)  # finite, so that 0 * d stays 0 in clear water
-        # exp(-c d) (rows 0-2) and exp(-b d) (rows 3-5)
-        np.multiply(self._neg_coef, self._dist32, out=expo)
-        np.exp(expo, out=expo)
-        np.take(self._colour, self._geomid, axis=1, out=rgb)  # a miss (-1) takes the last, black column
-        rgb *= shade
-        rgb *= expo[:3]
-        # + water * (1 - exp(-b d)), and +0.5 to round on the uint8 cast
-        np.multiply(expo[3:], self._water255, out=tmp)
-        rgb -= tmp
-        rgb += self._water_half
-        if self._clear_channel:  # b = 0 somewhere: a miss would come out black, but it is open water
-            np.copyto(rgb, self._water_half, where=self._geomid < 0)
+        column = self._geomid  # a miss (-1) takes the last, black column
+        if self.textures is not None:
+            column = self._column
+            self.textures.index(
+                data, self._geomid, self._dist32, data.cam_xpos[self.cam_id], self._vec, column
+            )
+        np.take(self._colour, column, axis=1, out=rgb)
+        if self.lighting == "mujoco":
+            rgb *= self._mj_lights.shade(data, self._rot, self._normal)
+            np.minimum(rgb, 255.0, out=rgb)  # OpenGL clamps the lit colour before fog
+        else:
+            rgb *= self._lambert(data)
+        if self.fog is not None:
+            self._apply_fog(rgb)
+        else:
+            # exp(-c d) (rows 0-2) and exp(-b d) (rows 3-5)
+            np.multiply(self._neg_coef, self._dist32, out=expo)
+            np.exp(expo, out=expo)
+            rgb *= expo[:3]
+            # + water * (1 - exp(-b d)), and +0.5 to round on the uint8 cast
+            np.multiply(expo[3:], self._water255, out=tmp)
+            rgb -= tmp
+            rgb += self._water_half
+            if self._clear_channel:  # b = 0 somewhere: a miss would come out black, but it is open water
+                np.copyto(rgb, self._water_half, where=self._geomid < 0)
         if self.noise_std > 0.0:
             rgb += self.rng.normal(0.0, 255.0 * self.noise_std, size=rgb.shape).astype(np.float32)
             np.maximum(rgb, 0.0, out=rgb)
@@ -350,6 +435,74 @@ class RaycastCamera:
             raise ValueError(f"raycast render: out must be C-contiguous uint8 {(self.height, self.width, 3)}")
         np.copyto(image.reshape(-1, 3).T, rgb, casting="unsafe")  # reshape of a C-contiguous array: a view
         return image
+
+    def _apply_fog(self, rgb: np.ndarray) -> None:
+        """OpenGL's linear fog on eye depth z: I = f J + (1 - f) water, f = clip((end - z) / (end - start)),
+        +0.5 to round on the uint8 cast."""
+        start, end = self.fog
+        f = self._expo[0]
+        np.multiply(self._dist32, self._eye_depth, out=f)  # z = d cos(angle to the view axis)
+        f -= end
+        f *= -1.0 / (end - start)
+        np.clip(f, 0.0, 1.0, out=f)
+        rgb -= self._water255
+        rgb *= f
+        rgb += self._water_half
+
+    def _lambert(self, data: mujoco.MjData) -> np.ndarray:
+        """ambient + (1 - ambient) * max(0, n . -l) per pixel [n] float32; unit normals keep it <= 1."""
+        shade = self._shade32
+        if self._light_fixed is None:
+            np.negative(self.light_direction(data), out=self._neg_light)
+        np.matmul(self._normal, self._neg_light, out=self._shade)
+        np.maximum(self._shade, 0.0, out=shade)
+        shade *= 1.0 - self.ambient
+        shade += self.ambient
+        return shade
+
+
+class MujocoLights:
+    """MuJoCo's fixed-function lighting without specular terms: per channel, ambient (headlight + lights)
+    plus each directional light's diffuse times max(0, n . -l); the headlight shines along the camera's view.
+
+    Only directional lights are modelled: an active spot or point light raises ConfigError."""
+
+    def __init__(self, model: mujoco.MjModel):
+        head = model.vis.headlight
+        ambient = np.zeros(3)
+        diffuse = []
+        self.headlight = bool(head.active)
+        if self.headlight:
+            ambient += np.asarray(head.ambient)
+            diffuse.append(np.asarray(head.diffuse, dtype=np.float64))
+        self.light_ids = []
+        for i in range(model.nlight):
+            if not model.light_active[i]:
+                continue
+            if int(model.light_type[i]) != int(mujoco.mjtLightType.mjLIGHT_DIRECTIONAL):
+                raise ConfigError(
+                    f"raycast camera: lighting='mujoco' models directional lights only; light {i} is not"
+                )
+            ambient += model.light_ambient[i]
+            diffuse.append(np.asarray(model.light_diffuse[i], dtype=np.float64))
+            self.light_ids.append(i)
+        self.ambient = ambient.astype(np.float32)[:, None]  # [3, 1]
+        self.diffuse = np.array(diffuse, dtype=np.float32).reshape(-1, 3).T  # [3, L]
+        self._towards = np.empty((self.diffuse.shape[1], 3))  # unit vectors towards each light
+
+    def shade(self, data: mujoco.MjData, cam_rot: np.ndarray, normal: np.ndarray) -> np.ndarray:
+        """Light factor [3, n] float32 for unit normals [n, 3] (zero normals, i.e. misses, get ambient)."""
+        t = self._towards
+        k = 0
+        if self.headlight:
+            t[0] = cam_rot[:, 2]  # the camera looks along its -z: the headlight comes from +z
+            k = 1
+        t[k:] = -data.light_xdir[self.light_ids]
+        nl = (normal @ t.T).astype(np.float32)  # [n, L]
+        np.maximum(nl, 0.0, out=nl)
+        out = self.diffuse @ nl.T
+        out += self.ambient
+        return out
 
 
 def _rgb(value, name: str) -> np.ndarray:

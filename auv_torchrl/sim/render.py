@@ -21,6 +21,19 @@ def _scene_flags(scene, fog: bool) -> None:
     scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = 1
 
 
+def raycast_options(cam_cfg) -> dict:
+    """RaycastCamera settings that give the task's look: MuJoCo's lights (headlight and sun), the sand
+    texture, and either the OpenGL fog (`water=fog`) or the exponential underwater optics."""
+    from auv_torchrl.sim.entities import WATER_RGB
+
+    opts = dict(lighting="mujoco", textures=True, water_rgb=WATER_RGB)
+    if cam_cfg.water == "fog":
+        opts["fog"] = (cam_cfg.fog_start, cam_cfg.fog_end)
+    else:
+        opts.update(attenuation=cam_cfg.attenuation, backscatter=cam_cfg.backscatter)
+    return opts
+
+
 class CameraSet:
     """One camera per AUV. `render(physics, out [N, H, W, 3], which [N] bool)` fills the selected rows."""
 
@@ -36,7 +49,7 @@ class CameraSet:
             from auv_torchrl.sim.raycast import RaycastCamera  # lazy: another engineer's module
 
             self._cams = [
-                RaycastCamera(model, n, self.size, cam_cfg.fovy, int(b))
+                RaycastCamera(model, n, self.size, cam_cfg.fovy, int(b), **raycast_options(cam_cfg))
                 for n, b in zip(names, body_ids, strict=True)
             ]
             self._renderer = None

@@ -8,6 +8,7 @@ from auv_torchrl.errors import ConfigError
 
 REWARDS = ("shaped", "paper_literal")
 BACKENDS = ("opengl", "raycast")
+WATERS = ("fog", "exponential")
 
 
 def _num(name, value, lo=None, lo_open=False):
@@ -46,6 +47,20 @@ def validate_env_config(env, current=None) -> None:
     _num("env.camera.fovy", env.camera.fovy, 0, lo_open=True)
     if env.camera.fovy >= 180:
         raise ConfigError(f"env.camera.fovy must be < 180 degrees, got {env.camera.fovy}")
+    if env.camera.water not in WATERS:
+        raise ConfigError(f"env.camera.water must be one of {WATERS}, got {env.camera.water!r}")
+    fog = (
+        _num("env.camera.fog_start", env.camera.fog_start, 0),
+        _num("env.camera.fog_end", env.camera.fog_end, 0),
+    )
+    if fog[1] <= fog[0]:
+        raise ConfigError(
+            f"env.camera.fog_end ({fog[1]}) must be greater than env.camera.fog_start ({fog[0]})"
+        )
+    for key in ("attenuation", "backscatter"):
+        vals = list(getattr(env.camera, key))
+        if len(vals) != 3 or min(_num(f"env.camera.{key}[]", v, 0) for v in vals) < 0:
+            raise ConfigError(f"env.camera.{key} must be three numbers >= 0 (R, G, B), got {vals!r}")
     if env.reward not in REWARDS:
         raise ConfigError(f"env.reward must be one of {REWARDS}, got {env.reward!r}")
     _num("env.standoff", env.standoff, 0, lo_open=True)

@@ -210,6 +210,145 @@ def test_bad_settings_raise_config_error(scene):
         RaycastCamera(model, "cam0", 32, attenuation=(0.1, -0.2, 0.1))
 
 
+def _opengl_image(model, data, camera, fog=False):
+    renderer = mujoco.Renderer(model, 64, 64)
+    renderer.update_scene(data, camera=camera)
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = int(fog)
+    img = renderer.render().astype(int)
+    renderer.enable_segmentation_rendering()
+    renderer.update_scene(data, camera=camera)
+    seg = renderer.render()
+    renderer.close()
+    ids = seg[..., 0].astype(np.int32)
+    ids[seg[..., 1] != int(mujoco.mjtObj.mjOBJ_GEOM)] = -1
+    return img, ids
+
+
+_LIT_SCENE = """<mujoco><statistic extent="1" center="0 0 0"/><visual><global offwidth="64" offheight="64"/><quality shadowsize="0"/>
+  <headlight ambient="0.2 0.15 0.1" diffuse="0.5 0.5 0.4" specular="0 0 0"/>
+  <map fogstart="{fog0}" fogend="{fog1}" znear="0.01"/><rgba fog="0.1 0.3 0.4 1"/></visual>
+  <asset><texture name="t" type="2d" file="{png}"/><material name="m" texture="t" texrepeat="0.3 0.7" specular="0"
+  rgba="1 0.8 1 1"/><material name="dull" specular="0"/></asset>
+  <worldbody><light directional="true" dir="0.3 0 -1" diffuse="0.4 0.3 0.4" specular="0 0 0" castshadow="false"/>
+  <geom name="floor" type="plane" size="5 7 0.1" material="m" pos="-1 2 0" euler="0 0 10"/>
+  <geom name="ball" type="sphere" size="1" pos="-1 2 1" rgba="0.8 0.3 0.2 1" material="dull"/>
+  <camera name="eye" pos="-1 -3 8" xyaxes="1 0 0 0 0.8 0.6" fovy="60"/></worldbody></mujoco>"""
+
+
+@pytest.fixture()
+def lit_scene(tmp_path):
+    """A textured plane (an asymmetric gradient texture, repeated 0.3 x 0.7 times, turned 10 deg) and a ball,
+    lit by a coloured headlight and a slanted sun; fog from 3 to 12 (in units of the scene's extent)."""
+    from PIL import Image
+
+    grad = np.zeros((16, 16, 3), np.uint8)
+    grad[..., 0] = 16 * np.arange(16)[None, :]
+    grad[..., 1] = 16 * np.arange(16)[:, None]
+    grad[..., 2] = 128
+    Image.fromarray(grad).save(tmp_path / "grad.png")
+    xml = _LIT_SCENE.format(png=tmp_path / "grad.png", fog0=3, fog1=12)
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    return model, data
+
+
+def test_mujoco_lighting_and_plane_texture_match_opengl(lit_scene):
+    """lighting='mujoco' + textures: the headlight and the sun as MuJoCo lights them, the plane's texture
+    sampled where MuJoCo maps it; compared with OpenGL pixel by pixel where both see the same geom."""
+    model, data = lit_scene
+    cam = RaycastCamera(
+        model,
+        "eye",
+        64,
+        attenuation=0.0,
+        backscatter=0.0,
+        lighting="mujoco",
+        textures=True,
+        water_rgb=(0, 0, 0),
+    )
+    ray = cam.render(data).astype(int)
+    gl, ids = _opengl_image(model, data, "eye")
+    for name, limit in (("floor", 12.0), ("ball", 6.0)):
+        same = (ids == _geom(model, name)) & (cam.geom_ids == _geom(model, name))
+        assert same.sum() > 100
+        err = np.abs(ray - gl)[same].mean(axis=0)
+        assert err.max() < limit, (name, err)  # OpenGL filters the texture; the ray-cast samples texels
+    # the texture really is sampled: the mean colour instead is far off on the floor
+    flat = RaycastCamera(
+        model, "eye", 64, attenuation=0.0, backscatter=0.0, lighting="mujoco", water_rgb=(0, 0, 0)
+    )
+    same = (ids == _geom(model, "floor")) & (flat.cast(data) == _geom(model, "floor"))
+    assert np.abs(flat.render(data).astype(int) - gl)[same].mean() > 15.0
+
+
+def test_fog_matches_opengl_linear_fog(lit_scene):
+    """fog=(start, end): OpenGL's linear fog on eye depth towards the water colour; a miss is water."""
+    model, data = lit_scene
+    water = model.vis.rgba.fog[:3]
+    fog = (model.vis.map.fogstart, model.vis.map.fogend)
+    extent = model.stat.extent  # 1: OpenGL's fog distances are in units of it
+    cam = RaycastCamera(
+        model,
+        "eye",
+        64,
+        lighting="mujoco",
+        textures=True,
+        water_rgb=water,
+        fog=(fog[0] * extent, fog[1] * extent),
+    )
+    ray = cam.render(data).astype(int)
+    gl, ids = _opengl_image(model, data, "eye", fog=True)
+    same = (ids == cam.geom_ids) & (ids >= 0)
+    assert same.sum() > 1000
+    assert np.abs(ray - gl)[same].mean(axis=0).max() < 8.0
+    clear, _ = _opengl_image(model, data, "eye", fog=False)
+    # the fog changes this view far more than the ray-cast differs from OpenGL
+    assert np.abs(clear - gl)[same].mean() > 2 * np.abs(ray - gl)[same].mean()
+    miss = cam.geom_ids < 0
+    assert miss.any() and (ray[miss] == np.floor(255 * water + 0.5)).all()
+    assert cam.max_distance == pytest.approx(fog[1] * extent / cam._eye_depth.min())
+    with pytest.raises(ConfigError, match="fog"):
+        RaycastCamera(model, "eye", 8, fog=(5.0, 5.0))
+    with pytest.raises(ConfigError, match="lighting"):
+        RaycastCamera(model, "eye", 8, lighting="phong")
+
+
+def test_task_raycast_images_look_like_the_task_opengl_images():
+    """The task's ray-cast cameras (env.camera.water=fog) render what its OpenGL cameras render, to a few grey
+    levels: same lights, the sand checker in phase with OpenGL's floor patches, the same fog."""
+    from auv_torchrl.sim.render import raycast_options
+
+    size = 32
+    env, cfg = _task_env([f"env.camera.size={size}"])
+    try:
+        env.reset()
+        physics, task = env.physics, env.task
+        model, data = physics.model.ptr, physics.data.ptr
+        opts = raycast_options(cfg.env.camera)
+        cam = RaycastCamera(model, task.camera_names[0], size, cfg.env.camera.fovy, _auv_body(env, 0), **opts)
+        rng = np.random.default_rng(5)
+        out = np.zeros((cfg.env.n_agents, size, size, 3), np.uint8)
+        first = np.zeros(cfg.env.n_agents, bool)
+        first[0] = True
+        errs = []
+        for _ in range(30):
+            s = rng.uniform(0.0, task.route.length)
+            xy = task.route.offset_point(s, cfg.env.offsets[0] + rng.uniform(-2.5, 2.5))
+            z = cfg.env.pipeline.diameter + rng.uniform(1.0, 4.0)
+            yaw = float(task.route.heading_at(s)) + np.radians(rng.uniform(-35, 35))
+            roll, pitch = np.radians(rng.uniform(-10, 10, size=2))
+            _place_auv(env, 0, [*xy, z], yaw, roll, pitch)
+            task._cams.render(physics, out, first)
+            errs.append(np.abs(out[0].astype(int) - cam.render(data).astype(int)))
+    finally:
+        env.task.close()
+        env.close()
+    err = np.stack(errs)
+    assert err.reshape(-1, 3).mean(axis=0).max() < 3.0, err.reshape(-1, 3).mean(axis=0)
+    assert (err.max(axis=-1) <= 8).mean() > 0.95  # the rest: the pipe's tessellated edges
+
+
 def test_bench_camera_reports_both_backends():
     tune_model = mujoco.MjModel.from_xml_string(demo_scene_xml())
     tune_opengl(tune_model, 32)
@@ -322,6 +461,8 @@ def test_real_task_pipe_mask_matches_opengl(size):
 
 
 def test_task_renders_pixels_with_the_raycast_backend():
+    from auv_torchrl.sim.render import raycast_options
+
     env, cfg = _task_env(["env.camera.backend=raycast", "env.camera.size=32"])
     try:
         ts = env.reset()
@@ -335,7 +476,8 @@ def test_task_renders_pixels_with_the_raycast_backend():
         model = physics.model.ptr
         pipe = [g for g in range(model.ngeom) if model.geom(g).name.startswith("pipeline/pipe")]
         for i, name in enumerate(task.camera_names):
-            cam = RaycastCamera(model, name, 32, cfg.env.camera.fovy, _auv_body(env, i))
+            opts = raycast_options(cfg.env.camera)
+            cam = RaycastCamera(model, name, 32, cfg.env.camera.fovy, _auv_body(env, i), **opts)
             np.testing.assert_array_equal(pix[i], cam.render(physics.data.ptr))
             assert np.isin(cam.geom_ids, pipe).sum() > 20
     finally:

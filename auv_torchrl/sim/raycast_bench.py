@@ -17,6 +17,7 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 import mujoco  # noqa: E402
 
 from auv_torchrl.sim.raycast import RaycastCamera  # noqa: E402
+from auv_torchrl.sim.render import raycast_options  # noqa: E402
 
 PIPE_PREFIX = "pipe_"
 
@@ -156,8 +157,9 @@ def _bench_task(size: int, n_poses: int, reps: int, seed: int) -> dict:
         physics, task = env_gl.physics, env_gl.task
         model, data = physics.model.ptr, physics.data.ptr
         bodies = [physics.bind(a.body).element_id for a in task.auvs]
+        opts = raycast_options(cfg.env.camera)  # the task's look, as its raycast backend builds them
         rays = [
-            RaycastCamera(model, c, size, cfg.env.camera.fovy, b)
+            RaycastCamera(model, c, size, cfg.env.camera.fovy, b, **opts)
             for c, b in zip(task.camera_names, bodies, strict=True)
         ]
         out = np.zeros((n, size, size, 3), np.uint8)
@@ -266,7 +268,8 @@ def bench_camera(
     res["speedup_raycast_vs_opengl"] = round(res["opengl_ms_per_image"] / res["raycast_ms_per_image"], 2)
     if "env_step_ms_opengl" in res:
         res["env_step_speedup"] = round(res["env_step_ms_opengl"] / res["env_step_ms_raycast"], 2)
-    return {"size": size, "mujoco_gl": os.environ.get("MUJOCO_GL"), **res}
+    env = {"mujoco_gl": os.environ.get("MUJOCO_GL"), "lp_num_threads": os.environ.get("LP_NUM_THREADS")}
+    return {"size": size, **env, **res}
 
 
 if __name__ == "__main__":

@@ -114,7 +114,8 @@ class PlaneTextures:
             h, w = texels.shape[:2]
             rx, ry = (float(v) for v in model.mat_texrepeat[mat])
             scale = np.array([rx / (2 * sx), -ry / (2 * sy)])  # (u, v) per metre of local (x, y)
-            self.entries.append((int(g), offset, scale, np.array([rx / 2, ry / 2]), np.array([w, h])))
+            wh = np.array([[w], [h]], dtype=np.float64)  # [2, 1]: the (u, v) rows of [2, n] arrays
+            self.entries.append((int(g), offset, scale, np.array([rx / 2, ry / 2]), wh, wh - 1.0, w))
             cols.append(texels.reshape(-1, 3) * _base_rgb(model, g))  # 0..255, row-major texels
             offset += h * w
         self.columns = np.concatenate(cols).T if cols else np.zeros((3, 0))
@@ -124,20 +125,24 @@ class PlaneTextures:
         texel's column where the ray hit a textured plane. `dist` must be finite (misses clamped far)."""
         np.copyto(out, geomid)
         out[geomid < 0] = self.miss
-        for g, offset, scale, shift, wh in self.entries:
+        for g, offset, scale, shift, wh, top, w in self.entries:
             mask = geomid == g
             if not mask.any():
                 continue
             rot = data.geom_xmat[g].reshape(3, 3)[:, :2] * scale  # world -> (u, v) per metre
-            uv = vec @ rot
-            uv *= dist[:, None]
-            uv += (pnt - data.geom_xpos[g]) @ rot + shift  # u = (x + sx) rx / 2sx, v = (sy - y) ry / 2sy
+            uv = rot.T @ vec.T  # [2, n]: pixels along the rows (long inner loops)
+            uv *= dist
+            uv += ((pnt - data.geom_xpos[g]) @ rot + shift)[
+                :, None
+            ]  # u = (x + sx) rx/2sx, v = (sy - y) ry/2sy
             uv -= np.floor(uv)
             uv *= wh
+            np.minimum(uv, top, out=uv)  # frac * size rounds up to size at most
             cr = uv.astype(np.int64)
-            np.minimum(cr, wh - 1, out=cr)
-            texel = cr[:, 1] * wh[0] + cr[:, 0] + offset
-            np.copyto(out, texel, where=mask, casting="unsafe")
+            texel = cr[1] * w
+            texel += cr[0]
+            texel += offset
+            np.copyto(out, texel, where=mask)
 
 
 _FLAT_TYPES = {

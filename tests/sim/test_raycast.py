@@ -333,12 +333,7 @@ def test_task_raycast_images_look_like_the_task_opengl_images():
         first[0] = True
         errs = []
         for _ in range(30):
-            s = rng.uniform(0.0, task.route.length)
-            xy = task.route.offset_point(s, cfg.env.offsets[0] + rng.uniform(-2.5, 2.5))
-            z = cfg.env.pipeline.diameter + rng.uniform(1.0, 4.0)
-            yaw = float(task.route.heading_at(s)) + np.radians(rng.uniform(-35, 35))
-            roll, pitch = np.radians(rng.uniform(-10, 10, size=2))
-            _place_auv(env, 0, [*xy, z], yaw, roll, pitch)
+            _place_near_track(env, cfg, rng)
             task._cams.render(physics, out, first)
             errs.append(np.abs(out[0].astype(int) - cam.render(data).astype(int)))
     finally:
@@ -409,6 +404,18 @@ def _place_auv(env, i, pos, yaw, roll=0.0, pitch=0.0):
     physics.forward()
 
 
+def _place_near_track(env, cfg, rng):
+    """AUV1 at a random pose around its own track (offset -3 m; its camera is aimed at the pipe from there):
+    +-2.5 m lateral, 1-4 m above the pipe, heading +-35 deg off the route, roll and pitch +-10 deg."""
+    route = env.task.route
+    s = rng.uniform(0.0, route.length)
+    xy = route.offset_point(s, cfg.env.offsets[0] + rng.uniform(-2.5, 2.5))
+    z = cfg.env.pipeline.diameter + rng.uniform(1.0, 4.0)
+    yaw = float(route.heading_at(s)) + np.radians(rng.uniform(-35, 35))
+    roll, pitch = np.radians(rng.uniform(-10, 10, size=2))
+    _place_auv(env, 0, [*xy, z], yaw, roll, pitch)
+
+
 def _auv_body(env, i):
     return env.physics.bind(env.task.auvs[i].body).element_id
 
@@ -439,13 +446,7 @@ def test_real_task_pipe_mask_matches_opengl(size):
         rng = np.random.default_rng(11)
         ious = []
         for _ in range(30):
-            s = rng.uniform(0.0, task.route.length)
-            # around AUV1's own track (offset -3 m; its camera is aimed at the pipe from there)
-            xy = task.route.offset_point(s, cfg.env.offsets[0] + rng.uniform(-2.5, 2.5))
-            z = cfg.env.pipeline.diameter + rng.uniform(1.0, 4.0)
-            yaw = float(task.route.heading_at(s)) + np.radians(rng.uniform(-35, 35))
-            roll, pitch = np.radians(rng.uniform(-10, 10, size=2))
-            _place_auv(env, 0, [*xy, z], yaw, roll, pitch)
+            _place_near_track(env, cfg, rng)
             gl = _opengl_geom_ids(renderer, data, task.camera_names[0])
             ray = cam.cast(data)
             np.testing.assert_array_equal(ray, full.cast(data))  # culled flat copy == the full model

@@ -130,11 +130,10 @@ class PlaneTextures:
             if not mask.any():
                 continue
             rot = data.geom_xmat[g].reshape(3, 3)[:, :2] * scale  # world -> (u, v) per metre
+            origin = (pnt - data.geom_xpos[g]) @ rot + shift  # u = (x + sx) rx/2sx, v = (sy - y) ry/2sy
             uv = rot.T @ vec.T  # [2, n]: pixels along the rows (long inner loops)
             uv *= dist
-            uv += ((pnt - data.geom_xpos[g]) @ rot + shift)[
-                :, None
-            ]  # u = (x + sx) rx/2sx, v = (sy - y) ry/2sy
+            uv += origin[:, None]
             uv -= np.floor(uv)
             uv *= wh
             np.minimum(uv, top, out=uv)  # frac * size rounds up to size at most

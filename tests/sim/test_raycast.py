@@ -312,6 +312,11 @@ def test_fog_matches_opengl_linear_fog(lit_scene):
         RaycastCamera(model, "eye", 8, fog=(5.0, 5.0))
     with pytest.raises(ConfigError, match="lighting"):
         RaycastCamera(model, "eye", 8, lighting="phong")
+    spot = mujoco.MjModel.from_xml_string(
+        '<mujoco><worldbody><light pos="0 0 5" dir="0 0 -1"/><camera name="c" pos="0 0 3"/></worldbody></mujoco>'
+    )
+    with pytest.raises(ConfigError, match="directional lights only"):
+        RaycastCamera(spot, "c", 8, lighting="mujoco")
 
 
 def test_task_raycast_images_look_like_the_task_opengl_images():

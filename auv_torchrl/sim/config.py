@@ -17,10 +17,9 @@ class CameraConfig:
     fog_end: float = 15.0  # ... to fully opaque at this one
     # backend=raycast only (docs/CAMERA.md): the water between the camera and what it sees
     water: str = "fog"  # fog: OpenGL's linear fog above (the opengl look) | exponential: the optics below
-    attenuation: list[float] = field(default_factory=lambda: [0.40, 0.14, 0.12])  # 1/m per (R, G, B)
-    backscatter: list[float] = field(
-        default_factory=lambda: [0.14, 0.14, 0.14]
-    )  # 1/m, towards the water colour
+    # exponential water, 1/m per (R, G, B): attenuation of the light, backscatter towards the water colour
+    attenuation: list[float] = field(default_factory=lambda: [0.40, 0.14, 0.12])
+    backscatter: list[float] = field(default_factory=lambda: [0.14, 0.14, 0.14])
 
 
 @dataclass

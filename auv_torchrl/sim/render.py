@@ -11,6 +11,8 @@ import math
 import mujoco
 import numpy as np
 
+from auv_torchrl.sim.entities import WATER_RGB
+
 _FLAGS_OFF = (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION)
 
 
@@ -24,8 +26,6 @@ def _scene_flags(scene, fog: bool) -> None:
 def raycast_options(cam_cfg) -> dict:
     """RaycastCamera settings that give the task's look: MuJoCo's lights (headlight and sun), the sand
     texture, and either the OpenGL fog (`water=fog`) or the exponential underwater optics."""
-    from auv_torchrl.sim.entities import WATER_RGB
-
     opts = dict(lighting="mujoco", textures=True, water_rgb=WATER_RGB)
     if cam_cfg.water == "fog":
         opts["fog"] = (cam_cfg.fog_start, cam_cfg.fog_end)

@@ -59,8 +59,10 @@ def validate_env_config(env, current=None) -> None:
         )
     for key in ("attenuation", "backscatter"):
         vals = list(getattr(env.camera, key))
-        if len(vals) != 3 or min(_num(f"env.camera.{key}[]", v, 0) for v in vals) < 0:
+        if len(vals) != 3:
             raise ConfigError(f"env.camera.{key} must be three numbers >= 0 (R, G, B), got {vals!r}")
+        for v in vals:
+            _num(f"env.camera.{key}[]", v, 0)
     if env.reward not in REWARDS:
         raise ConfigError(f"env.reward must be one of {REWARDS}, got {env.reward!r}")
     _num("env.standoff", env.standoff, 0, lo_open=True)

@@ -216,11 +216,8 @@ def _opengl_image(model, data, camera, fog=False):
     renderer.scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = int(fog)
     img = renderer.render().astype(int)
     renderer.enable_segmentation_rendering()
-    renderer.update_scene(data, camera=camera)
-    seg = renderer.render()
+    ids = _opengl_geom_ids(renderer, data, camera)
     renderer.close()
-    ids = seg[..., 0].astype(np.int32)
-    ids[seg[..., 1] != int(mujoco.mjtObj.mjOBJ_GEOM)] = -1
     return img, ids
 
 

@@ -1,4 +1,4 @@
-"""Per-body hydrodynamics of N AUVs, vectorised over the AUVs; written into `xfrc_applied` every substep.
+"""Per-body hydrodynamics of N AUVs, written into `xfrc_applied` every substep.
 
 All from the velocity relative to the water, v_r = v - c, with c the current at each AUV's own position:
 - damping, body frame: F = -(D_lin + D_quad |v_r|) v_r per axis (surge, sway, heave);
@@ -36,27 +36,48 @@ class Hydrodynamics:
         self.cp_height = float(c.pressure_centre_height)
         self.fin = float(c.fin_yaw_gain)
         self.action_force = ACTION_AXES * self.thrust[np.abs(ACTION_AXES).argmax(1)][:, None]  # [7, 3]
+        self._coef = [self.lin.tolist(), self.quad.tolist(), self.alin.tolist(), self.aquad.tolist()]
+        self._thrust = [tuple(f) for f in self.action_force.tolist()]
 
     def wrench(
         self, R: np.ndarray, v: np.ndarray, w_body: np.ndarray, current: np.ndarray, action: np.ndarray
     ) -> np.ndarray:
         """World-frame [force, torque] [N, 6] for rotations R [N, 3, 3] (world from body), linear velocity
-        v [N, 3] (world), angular velocity w_body [N, 3] (body), current [N, 3] (world), action [N] int."""
-        Rt = R.transpose(0, 2, 1)
-        vr = (Rt @ (v - current)[:, :, None])[:, :, 0]  # relative velocity, body frame
-        f_drag = -(self.lin + self.quad * np.abs(vr)) * vr
-        t_body = -(self.alin + self.aquad * np.abs(w_body)) * w_body
-        t_body[:, 2] += self.fin * np.maximum(vr[:, 0], 0.0) * vr[:, 1]
-        # body -> world for [thrust + drag, drag, torque] in one product
-        stack = np.stack([f_drag + self.action_force[action], f_drag, t_body], axis=2)  # [N, 3, 3]
-        world = R @ stack
-        out = np.empty((len(v), 6))
-        out[:, :3] = world[:, :, 0]
-        zb = R[:, :, 2]
-        fd = world[:, :, 1]
-        h = self.cp_height
-        t = world[:, :, 2]
-        out[:, 3] = t[:, 0] + self.restoring * zb[:, 1] + h * (zb[:, 1] * fd[:, 2] - zb[:, 2] * fd[:, 1])
-        out[:, 4] = t[:, 1] - self.restoring * zb[:, 0] + h * (zb[:, 2] * fd[:, 0] - zb[:, 0] * fd[:, 2])
-        out[:, 5] = t[:, 2] + h * (zb[:, 0] * fd[:, 1] - zb[:, 1] * fd[:, 0])
-        return out
+        v [N, 3] (world), angular velocity w_body [N, 3] (body), current [N, 3] (world), action [N] int.
+
+        Plain floats, one AUV at a time: with N = 3 the ~40 numpy calls of a vectorised form cost more
+        than the arithmetic (measured in docs/SIM.md); this runs every physics substep."""
+        lin, quad, alin, aquad = self._coef
+        (l0, l1, l2), (q0, q1, q2), (a0, a1, a2), (b0, b1, b2) = lin, quad, alin, aquad
+        rest, h, fin, thrust = self.restoring, self.cp_height, self.fin, self._thrust
+        rows = []
+        for (x, y, z), (vx, vy, vz), (cx, cy, cz), (p, q, r), a in zip(
+            R.tolist(), v.tolist(), current.tolist(), w_body.tolist(), action.tolist(), strict=True
+        ):
+            # x, y, z: rows of R; its columns are the body axes in the world frame
+            dx, dy, dz = vx - cx, vy - cy, vz - cz
+            u = x[0] * dx + y[0] * dy + z[0] * dz  # relative velocity, body frame: R^T (v - c)
+            s = x[1] * dx + y[1] * dy + z[1] * dz
+            w = x[2] * dx + y[2] * dy + z[2] * dz
+            fu, fs, fw = -(l0 + q0 * abs(u)) * u, -(l1 + q1 * abs(s)) * s, -(l2 + q2 * abs(w)) * w
+            tu = -(a0 + b0 * abs(p)) * p
+            ts = -(a1 + b1 * abs(q)) * q
+            tw = -(a2 + b2 * abs(r)) * r + fin * max(u, 0.0) * s
+            ku, ks, kw = thrust[a]
+            gu, gs, gw = fu + ku, fs + ks, fw + kw
+            # the drag in the world frame, acting h above the CG along the body z axis (x[2], y[2], z[2])
+            ex = x[0] * fu + x[1] * fs + x[2] * fw
+            ey = y[0] * fu + y[1] * fs + y[2] * fw
+            ez = z[0] * fu + z[1] * fs + z[2] * fw
+            zx, zy, zz = x[2], y[2], z[2]
+            rows.append(
+                (
+                    x[0] * gu + x[1] * gs + x[2] * gw,
+                    y[0] * gu + y[1] * gs + y[2] * gw,
+                    z[0] * gu + z[1] * gs + z[2] * gw,
+                    x[0] * tu + x[1] * ts + x[2] * tw + rest * zy + h * (zy * ez - zz * ey),
+                    y[0] * tu + y[1] * ts + y[2] * tw - rest * zx + h * (zz * ex - zx * ez),
+                    z[0] * tu + z[1] * ts + z[2] * tw + h * (zx * ey - zy * ex),
+                )
+            )
+        return np.array(rows, dtype=np.float64).reshape(len(rows), 6)

@@ -89,3 +89,41 @@ def test_front_holds_heading_and_a_sway_step_steers_that_way(make):
     y2 = hold(env, 4, 4).observation["pose"][:, 2]
     d = np.degrees(y2 - y1)
     assert d[0] > 5.0 and d[1] < -5.0 and abs(d[2]) < 1.0, d
+
+
+def test_wrench_follows_the_documented_model():
+    """The substep wrench against the model of hydro.py's docstring, written with numpy vector algebra."""
+    from scipy.spatial.transform import Rotation
+
+    from auv_torchrl.config import compose
+    from auv_torchrl.sim.hydro import ACTION_AXES, Hydrodynamics
+
+    c = compose([]).env.auv
+    hydro = Hydrodynamics(c)
+    lin, quad = np.array(c.linear_damping), np.array(c.quadratic_damping)
+    alin, aquad = np.array(c.angular_linear_damping), np.array(c.angular_quadratic_damping)
+    speeds = np.array([c.cruise_speed, c.sway_speed, c.heave_speed])
+    rng = np.random.default_rng(0)
+    for trial in range(20):
+        n = 1 + trial % 4
+        R = Rotation.random(n, random_state=trial).as_matrix()
+        v, w, cur = rng.normal(size=(3, n, 3))
+        action = rng.integers(-1, 6, size=n)
+        out = hydro.wrench(R, v, w, cur, action)
+        assert out.shape == (n, 6)
+        for i in range(n):
+            vr = R[i].T @ (v[i] - cur[i])
+            drag = -(lin + quad * np.abs(vr)) * vr
+            axis = ACTION_AXES[action[i]]  # row 6 (action -1): no thrust
+            thrust = axis * (lin * speeds + quad * speeds**2)
+            torque = -(alin + aquad * np.abs(w[i])) * w[i]
+            torque[2] += c.fin_yaw_gain * max(vr[0], 0.0) * vr[1]
+            zb = R[i][:, 2]
+            g_bg = c.mass * 9.81 * c.metacentric_height
+            moment = (
+                R[i] @ torque
+                + g_bg * np.cross(zb, [0.0, 0.0, 1.0])
+                + np.cross(c.pressure_centre_height * zb, R[i] @ drag)
+            )
+            np.testing.assert_allclose(out[i, :3], R[i] @ (drag + thrust), rtol=1e-12, atol=1e-9)
+            np.testing.assert_allclose(out[i, 3:], moment, rtol=1e-12, atol=1e-9)

@@ -184,17 +184,20 @@ class SACAgents(nn.Module):
             "optim_alpha": self.optim_alpha,
         }
 
-    def losses(self, batch: TensorDictBase) -> dict[str, torch.Tensor]:
-        """Per-agent losses [N] on a sampled batch (dead rows masked out)."""
-        out = self.loss(batch)
+    def losses(self, batch: TensorDictBase, actor: bool = True) -> dict[str, torch.Tensor]:
+        """Per-agent losses [N] on a sampled batch (dead rows masked out); actor=False: the critics' only."""
+        if actor:
+            out = self.loss(batch)
+        else:  # the actor and temperature losses need a forward pass of their own: skip it
+            out = {"loss_qvalue": self.loss.qvalue_loss(batch)[0]}
         mask = batch.get(ALIVE_KEY).reshape(out["loss_qvalue"].shape)
-        res = {k: masked_agent_mean(out[k], mask) for k in ("loss_actor", "loss_qvalue", "loss_alpha")}
+        res = {k: masked_agent_mean(v, mask) for k, v in out.items()}
         res["alpha"] = self.loss.log_alpha.detach().exp().reshape(-1)
         return res
 
     def update(self, batch: TensorDictBase, actor: bool = True) -> dict[str, torch.Tensor]:
         """One gradient step of every agent; actor=False: the critics only (actors and temperatures kept)."""
-        res = self.losses(batch)
+        res = self.losses(batch, actor)
         total = (
             (res["loss_actor"] + res["loss_qvalue"] + res["loss_alpha"]).sum()
             if actor

@@ -100,6 +100,9 @@ def test_critic_only_update_keeps_actors_and_temperatures(rollout):
     critic0 = [p.detach().clone() for p in loss.qvalue_network_params.values(True, True)]
     alpha0 = loss.log_alpha.detach().clone()
     before = agents.losses(rollout)["loss_qvalue"].detach()
+    critic_only = agents.losses(rollout, actor=False)
+    assert set(critic_only) == {"loss_qvalue", "alpha"}  # no actor forward pass
+    torch.testing.assert_close(critic_only["loss_qvalue"].detach(), before, rtol=0, atol=0)
     for _ in range(3):
         agents.update(rollout, actor=False)
     assert all(

@@ -146,7 +146,7 @@ checkpoint_of() { echo "$(dirname "$(dirname "$1")")/checkpoints/$(basename "$1"
 # candidate); SELECT=agent: each AUV's actor from the candidate where that AUV did best, composed into
 # OUT/agents/ (its chosen.json says which). The choice is recorded in OUT/chosen.txt (chosen_agents.txt).
 select_pool() {
-  local out="$1" inten="$2" job ck e best mark vals=()
+  local out="$1" inten="$2" job ck e best mark vals=() pairs=()
   shift 2
   mark="$out/chosen.txt"
   [[ "$SELECT" == agent ]] && mark="$out/chosen_agents.txt"
@@ -158,11 +158,14 @@ select_pool() {
         vals+=("$e/validation_i$inten.json")
       done
     done
+    # the candidates not yet exported, all in one process
     for ck in "${vals[@]}"; do
       e="$(dirname "$ck")"
-      [[ -f "$e/policy.pt" ]] || "$PY" -m auv_torchrl.training.export "$(checkpoint_of "$e")" "$e" > /dev/null \
-        || return 1
-      [[ -f "$ck" ]] || echo "$e $inten $ck"
+      [[ -f "$e/policy.pt" ]] || pairs+=("$(checkpoint_of "$e")" "$e")
+    done
+    if (( ${#pairs[@]} )); then "$PY" -m auv_torchrl.training.export "${pairs[@]}" > /dev/null || return 1; fi
+    for ck in "${vals[@]}"; do
+      [[ -f "$ck" ]] || echo "$(dirname "$ck") $inten $ck"
     done | EPISODES="${VAL_EPISODES:-50}" EVAL_ARGS="eval.seed_offset=${VAL_OFFSET:-2000000} ${EVAL_ARGS:-}" \
       eval_all >&2 || return 1  # (errexit does not reach into the caller's $(...))
     mkdir -p "$out"
@@ -172,7 +175,7 @@ select_pool() {
     else
       best="$("$PY" -m auv_torchrl.training.select --best "${vals[@]}")" || return 1
     fi
-    echo "$best" > "$mark"
+    echo "$best" > "$mark.tmp.$$" && mv -f "$mark.tmp.$$" "$mark"  # a killed write leaves no mark to trust
   fi
   cat "$mark"
 }

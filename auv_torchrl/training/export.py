@@ -1,6 +1,6 @@
 """A policy.pt from any checkpoint of a run, not only its last: evaluate an earlier point of training.
 
-    python -m auv_torchrl.training.export RUN_DIR/checkpoints/checkpoint-000000230000 OUT_DIR
+    python -m auv_torchrl.training.export RUN_DIR/checkpoints/checkpoint-000000230000 OUT_DIR [CKPT OUT ...]
     auv-eval policy=checkpoint checkpoint=OUT_DIR current.intensity=0.5 ...     # or launch/common.sh eval_all
 
 OUT_DIR gets policy.pt (meta: frames, checkpoint) and the run's config.yaml, so the launchers' eval_all and
@@ -44,15 +44,23 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="python -m auv_torchrl.training.export", description=__doc__.split("\n")[0]
     )
-    p.add_argument("checkpoint", help="a checkpoint dir (RUN_DIR/checkpoints/checkpoint-N) or a run dir")
-    p.add_argument("out_dir", help="where policy.pt and config.yaml go")
+    p.add_argument(
+        "pairs",
+        nargs="+",
+        metavar="CHECKPOINT OUT_DIR",
+        help="a checkpoint dir (RUN_DIR/checkpoints/checkpoint-N) or a run dir, then where policy.pt and "
+        "config.yaml go; several pairs export in one process (one torch start-up)",
+    )
     args = p.parse_args(argv)
-    try:
-        path = export_policy(args.checkpoint, args.out_dir)
-    except CheckpointError as exc:
-        print(f"export: {exc}", file=sys.stderr)
-        return 2
-    print(path)
+    if len(args.pairs) % 2:
+        p.error("give CHECKPOINT OUT_DIR pairs: an odd number of paths was given")
+    for ckpt, out in zip(args.pairs[::2], args.pairs[1::2], strict=True):
+        try:
+            path = export_policy(ckpt, out)
+        except CheckpointError as exc:
+            print(f"export: {exc}", file=sys.stderr)
+            return 2
+        print(path)
     return 0
 
 

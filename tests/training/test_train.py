@@ -321,8 +321,10 @@ def test_export_any_checkpoint_as_a_policy(tiny_run, tmp_path):
 
     run_dir, _ = tiny_run
     final = read_policy_file(run_dir / "policy.pt")
-    assert main([str(run_dir / "checkpoints" / "checkpoint-000000000400"), str(tmp_path / "p400")]) == 0
-    assert main([str(run_dir / "checkpoints" / "checkpoint-000000000200"), str(tmp_path / "p200")]) == 0
+    ck = run_dir / "checkpoints"
+    pairs = [str(ck / "checkpoint-000000000400"), str(tmp_path / "p400")]
+    pairs += [str(ck / "checkpoint-000000000200"), str(tmp_path / "p200")]
+    assert main(pairs) == 0  # two exports in one process
     p400, p200 = (read_policy_file(tmp_path / d / "policy.pt") for d in ("p400", "p200"))
     assert p400["spec"] == final["spec"] and p400["meta"]["frames"] == 400 and p200["meta"]["frames"] == 200
     assert all(torch.equal(p400["state_dict"][k], v) for k, v in final["state_dict"].items())
@@ -335,6 +337,9 @@ def test_export_of_a_missing_checkpoint_is_named_and_writes_nothing(tmp_path, ca
 
     assert main([str(tmp_path / "nope"), str(tmp_path / "out")]) == 2
     assert "no checkpoint found" in capsys.readouterr().err and not (tmp_path / "out").exists()
+    with pytest.raises(SystemExit):
+        main([str(tmp_path / "nope"), str(tmp_path / "out"), str(tmp_path / "third")])
+    assert "odd number of paths" in capsys.readouterr().err and not (tmp_path / "out").exists()
 
 
 def _validated(tiny_run, tmp_path, ckpt: str, offset=2000000):

@@ -216,6 +216,7 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
     updates_per_batch = int(cfg.algo.updates_per_batch)
     # algo.critic_warmup_updates: the run's first updates train the critics only (a warm start's new setting)
     warmup_updates = int(cfg.algo.get("critic_warmup_updates", 0))
+    clock = PhaseClock()
     try:
         if state["frames"] < total:
             collector = make_collector(cfg, agents.actor, cfg_container, state["frames"])
@@ -230,9 +231,11 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
                 break
             except Exception as exc:
                 raise _worker_error(state_pids, exc) from None
+            clock.lap("collect")
             n = batch.numel()
             state["frames"] += n
             replay.extend(batch)
+            clock.lap("replay")
             succ = _train_episode_success(batch)
             if succ is not None:
                 state["last_success"] = succ
@@ -240,9 +243,13 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
                 cfg.algo.batch_size
             ):
                 for _ in range(updates_per_batch):
-                    metrics = agents.update(replay.sample(), actor=state["updates"] >= warmup_updates)
+                    sample = replay.sample()
+                    clock.lap("replay")
+                    metrics = agents.update(sample, actor=state["updates"] >= warmup_updates)
                     state["updates"] += 1
+                    clock.lap("update")
                 collector.update_policy_weights_()
+                clock.lap("weights")
             if evaluator is not None:
                 res = evaluator.poll()
                 if res is not None:
@@ -250,9 +257,10 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
                     state["last_eval"] = res["mean_success_rate"]
                 if state["frames"] >= next_eval and evaluator.trigger(agents.actor, state["frames"]):
                     next_eval += int(cfg.eval.every_frames)
+                clock.lap("eval")
             fps = (state["frames"] - frames_start) / max(time.perf_counter() - t_start, 1e-9)
             if logger is not None and state["frames"] >= next_log:
-                _log_train(logger, state, metrics, fps)
+                _log_train(logger, state, metrics, fps, clock.seconds)
                 next_log += int(cfg.logger.log_every_frames)
             bar.update(n)
             bar.set_postfix(
@@ -268,9 +276,12 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
                     "updates": state["updates"],
                     "frames_per_s": round(fps, 2),
                     "collector_pids": state_pids,
+                    "seconds": {k: round(v, 2) for k, v in clock.seconds.items()},
                 },
             )
+            clock.lap("other")
             runner.save(state["frames"])
+            clock.lap("checkpoint")
         final = None
         if evaluator is not None:
             while evaluator.pending:  # the round in flight, then one round on the final weights
@@ -314,9 +325,30 @@ def _fmt(x) -> str:
     return "-" if x is None else f"{x:.2f}"
 
 
-def _log_train(logger, state: dict, metrics: dict, fps: float) -> None:
+class PhaseClock:
+    """Wall seconds of this process's training loop per phase: `lap(phase)` books the time since the last lap.
+
+    collect: waiting for the collector's batch (the workers step while the learner waits: MultiSyncCollector);
+    replay: writing and sampling the buffer; update: SAC gradient steps; weights: the policy sent to the
+    workers; eval: polling and starting the training-time evaluator; checkpoint; other: logs and progress."""
+
+    PHASES = ("collect", "replay", "update", "weights", "eval", "checkpoint", "other")
+
+    def __init__(self):
+        self.seconds = dict.fromkeys(self.PHASES, 0.0)
+        self._last = time.perf_counter()
+
+    def lap(self, phase: str) -> None:
+        now = time.perf_counter()
+        self.seconds[phase] += now - self._last
+        self._last = now
+
+
+def _log_train(logger, state: dict, metrics: dict, fps: float, seconds: dict | None = None) -> None:
     step = state["frames"]
     logger.log_scalar("train/frames_per_s", fps, step=step)
+    for phase, sec in (seconds or {}).items():
+        logger.log_scalar(f"train/seconds/{phase}", sec, step=step)
     logger.log_scalar("train/updates", state["updates"], step=step)
     if state["last_success"] is not None:
         logger.log_scalar("train/episode_success", state["last_success"], step=step)

@@ -40,6 +40,11 @@ def test_tiny_run_leaves_policy_metrics_eval_and_checkpoints(tiny_run):
     assert summary["frames"] == 400 and summary["updates"] > 0
     assert list((run_dir / "logs").rglob("*.csv")), "csv logger wrote nothing"
     assert "final success" in proc.stdout
+    # where the loop's time went, per phase: the collector's wait and the updates are never free
+    sec = json.loads((run_dir / "progress.json").read_text())["seconds"]
+    assert set(sec) == {"collect", "replay", "update", "weights", "eval", "checkpoint", "other"}
+    assert sec["collect"] > 0 and sec["update"] > 0 and min(sec.values()) >= 0
+    assert list((run_dir / "logs").rglob("seconds/update.csv")), "phase times not logged"
 
 
 def test_eval_rounds_leave_a_camera_video(tiny_run):

@@ -34,7 +34,10 @@ class ModelConfig:
 class CollectorConfig:
     total_frames: int = 100_000  # env steps (each moves all AUVs)
     frames_per_batch: int = 200  # env steps per collected batch, over all workers
-    num_workers: int = 2  # 1: Collector in a worker process; >= 2: MultiSyncCollector
+    num_workers: int = 2  # sync: 1 -> Collector, >= 2 -> MultiSyncCollector; not sync: MultiAsyncCollector
+    # false: workers keep stepping while the learner updates (MultiAsyncCollector; each batch comes from one
+    # worker, its policy up to a batch or two behind the learner's); true: workers wait during the updates
+    sync: bool = True
     worker_timeout_s: float = 30.0  # a worker silent this long (or dead) stops training with WorkerError
     torch_threads: int = 1  # intra-op threads of the learner process
 

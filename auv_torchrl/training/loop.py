@@ -15,7 +15,7 @@ from pathlib import Path
 import torch
 from omegaconf import DictConfig, OmegaConf
 from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer
-from torchrl.collectors import Collector, MultiSyncCollector
+from torchrl.collectors import Collector, MultiAsyncCollector, MultiSyncCollector
 from tqdm import tqdm
 
 from auv_torchrl.agents.policy_io import save_policy
@@ -63,18 +63,18 @@ def make_collector(cfg: DictConfig, actor, cfg_container: dict, frames_done: int
         total_frames=remaining,
         init_random_frames=random_left or None,
     )
-    if int(c.num_workers) == 1:
+    sync = bool(c.get("sync", True))
+    if int(c.num_workers) == 1 and sync:
         coll = Collector(env_factory(cfg_container), actor, **kw)
     else:
         from torchrl.weight_update import SharedMemWeightSyncScheme
 
-        coll = MultiSyncCollector(
-            [_EnvFn(cfg_container)] * int(c.num_workers),
-            actor,
-            cat_results="stack",
-            weight_sync_schemes={"policy": SharedMemWeightSyncScheme(atomic=True)},
-            **kw,
-        )
+        envs = [_EnvFn(cfg_container)] * int(c.num_workers)
+        kw["weight_sync_schemes"] = {"policy": SharedMemWeightSyncScheme(atomic=True)}
+        if sync:
+            coll = MultiSyncCollector(envs, actor, cat_results="stack", **kw)
+        else:
+            coll = MultiAsyncCollector(envs, actor, **kw)
     coll.set_seed(int(cfg.seed) + frames_done)
     return coll
 
@@ -312,7 +312,7 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
         bar.close()
         if collector is not None:
             collector.shutdown(raise_on_error=False) if isinstance(
-                collector, MultiSyncCollector
+                collector, (MultiSyncCollector, MultiAsyncCollector)
             ) else collector.shutdown()
         if evaluator is not None:
             evaluator.shutdown()
@@ -328,7 +328,7 @@ def _fmt(x) -> str:
 class PhaseClock:
     """Wall seconds of this process's training loop per phase: `lap(phase)` books the time since the last lap.
 
-    collect: waiting for the collector's batch (the workers step while the learner waits: MultiSyncCollector);
+    collect: waiting for the collector's batch (with collector.sync the workers step only while the learner waits);
     replay: writing and sampling the buffer; update: SAC gradient steps; weights: the policy sent to the
     workers; eval: polling and starting the training-time evaluator; checkpoint; other: logs and progress."""
 

@@ -47,6 +47,17 @@ def test_tiny_run_leaves_policy_metrics_eval_and_checkpoints(tiny_run):
     assert list((run_dir / "logs").rglob("seconds/update.csv")), "phase times not logged"
 
 
+def test_async_collector_trains(tmp_path):
+    """collector.sync=false: two MultiAsyncCollector workers, their batches in the compact replay, updates."""
+    run_dir = tmp_path / "run"
+    proc = run_train([*TINY, "collector.sync=false", "eval.every_frames=0"], run_dir)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["frames"] == 400 and summary["updates"] == 2 * 4  # 2 per batch of 100 from frame 100 on
+    progress = json.loads((run_dir / "progress.json").read_text())
+    assert len(progress["collector_pids"]) == 2 and progress["seconds"]["update"] > 0
+
+
 def test_eval_rounds_leave_a_camera_video(tiny_run):
     """eval.video: episode 0 of each round through the three 16 px cameras, 4x zoom, side by side."""
     import imageio.v3 as iio

@@ -38,7 +38,6 @@ class CollectorConfig:
     # false: workers keep stepping while the learner updates (MultiAsyncCollector; each batch comes from one
     # worker, its policy up to a batch or two behind the learner's); true: workers wait during the updates
     sync: bool = True
-    worker_timeout_s: float = 30.0  # a worker silent this long (or dead) stops training with WorkerError
     torch_threads: int = 1  # intra-op threads of the learner process
 
 

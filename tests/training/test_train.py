@@ -151,9 +151,11 @@ def test_corrupt_checkpoint_is_named(tiny_run, tmp_path):
 
 
 @pytest.mark.slow
-def test_dead_collector_worker_stops_training_with_named_error(tmp_path):
+@pytest.mark.parametrize("sync", ["true", "false"])
+def test_dead_collector_worker_stops_training_with_named_error(tmp_path, sync):
     run_dir = tmp_path / "run"
     args = [*TINY, "collector.total_frames=100000", "eval.every_frames=0", "checkpoint.every_frames=100000"]
+    args.append(f"collector.sync={sync}")
     env = dict(os.environ, MUJOCO_GL="egl", PYOPENGL_PLATFORM="egl", AUV_NO_PROGRESS="1")
     proc = subprocess.Popen(
         [PY, "-m", "auv_torchrl.train", *args, f"hydra.run.dir={run_dir}"],

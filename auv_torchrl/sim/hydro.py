@@ -36,7 +36,7 @@ class Hydrodynamics:
         self.cp_height = float(c.pressure_centre_height)
         self.fin = float(c.fin_yaw_gain)
         self.action_force = ACTION_AXES * self.thrust[np.abs(ACTION_AXES).argmax(1)][:, None]  # [7, 3]
-        self._coef = [self.lin.tolist(), self.quad.tolist(), self.alin.tolist(), self.aquad.tolist()]
+        self._coef = (*self.lin.tolist(), *self.quad.tolist(), *self.alin.tolist(), *self.aquad.tolist())
         self._thrust = [tuple(f) for f in self.action_force.tolist()]
 
     def wrench(
@@ -47,8 +47,7 @@ class Hydrodynamics:
 
         Plain floats, one AUV at a time: with N = 3 the ~40 numpy calls of a vectorised form cost more
         than the arithmetic (measured in docs/SIM.md); this runs every physics substep."""
-        lin, quad, alin, aquad = self._coef
-        (l0, l1, l2), (q0, q1, q2), (a0, a1, a2), (b0, b1, b2) = lin, quad, alin, aquad
+        l0, l1, l2, q0, q1, q2, a0, a1, a2, b0, b1, b2 = self._coef  # linear, quadratic, angular ones
         rest, h, fin, thrust = self.restoring, self.cp_height, self.fin, self._thrust
         rows = []
         for (x, y, z), (vx, vy, vz), (cx, cy, cz), (p, q, r), a in zip(

@@ -11,6 +11,8 @@ c and b are per channel (red attenuates first); a miss is d = inf, i.e. the wate
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import mujoco
 import numpy as np
 
@@ -88,6 +90,16 @@ def _rgb_texels(model: mujoco.MjModel, mat: int) -> np.ndarray | None:
     return texels.reshape(h, w, nch)[..., :3]
 
 
+class _PlaneTexture(NamedTuple):
+    geom: int  # the plane's geom id
+    offset: int  # colour-table column of its first texel
+    scale: np.ndarray  # [2]: (u, v) per metre of the plane's local (x, y)
+    shift: np.ndarray  # [2]: (u, v) at the plane's centre
+    size: np.ndarray  # [2, 1]: (W, H) texels, as the (u, v) rows of [2, n] arrays
+    top: np.ndarray  # [2, 1]: size - 1, the last texel
+    width: int  # W: texels per row
+
+
 class PlaneTextures:
     """The 2D textures of the planes a camera can hit, sampled at the hit points as MuJoCo maps them.
 
@@ -114,8 +126,10 @@ class PlaneTextures:
             h, w = texels.shape[:2]
             rx, ry = (float(v) for v in model.mat_texrepeat[mat])
             scale = np.array([rx / (2 * sx), -ry / (2 * sy)])  # (u, v) per metre of local (x, y)
-            wh = np.array([[w], [h]], dtype=np.float64)  # [2, 1]: the (u, v) rows of [2, n] arrays
-            self.entries.append((int(g), offset, scale, np.array([rx / 2, ry / 2]), wh, wh - 1.0, w))
+            wh = np.array([[w], [h]], dtype=np.float64)
+            self.entries.append(
+                _PlaneTexture(int(g), offset, scale, np.array([rx / 2, ry / 2]), wh, wh - 1.0, w)
+            )
             cols.append(texels.reshape(-1, 3) * _base_rgb(model, g))  # 0..255, row-major texels
             offset += h * w
         self.columns = np.concatenate(cols).T if cols else np.zeros((3, 0))

@@ -15,7 +15,7 @@ from pathlib import Path
 import torch
 from omegaconf import DictConfig, OmegaConf
 from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer
-from torchrl.collectors import Collector, MultiAsyncCollector, MultiSyncCollector
+from torchrl.collectors import Collector, MultiAsyncCollector, MultiCollector, MultiSyncCollector
 from tqdm import tqdm
 
 from auv_torchrl.agents.policy_io import save_policy
@@ -312,7 +312,7 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
         bar.close()
         if collector is not None:
             collector.shutdown(raise_on_error=False) if isinstance(
-                collector, (MultiSyncCollector, MultiAsyncCollector)
+                collector, MultiCollector
             ) else collector.shutdown()
         if evaluator is not None:
             evaluator.shutdown()
@@ -344,10 +344,10 @@ class PhaseClock:
         self._last = now
 
 
-def _log_train(logger, state: dict, metrics: dict, fps: float, seconds: dict | None = None) -> None:
+def _log_train(logger, state: dict, metrics: dict, fps: float, seconds: dict) -> None:
     step = state["frames"]
     logger.log_scalar("train/frames_per_s", fps, step=step)
-    for phase, sec in (seconds or {}).items():
+    for phase, sec in seconds.items():
         logger.log_scalar(f"train/seconds/{phase}", sec, step=step)
     logger.log_scalar("train/updates", state["updates"], step=step)
     if state["last_success"] is not None:

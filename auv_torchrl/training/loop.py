@@ -248,6 +248,8 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
                     metrics = agents.update(sample, actor=state["updates"] >= warmup_updates)
                     state["updates"] += 1
                     clock.lap("update")
+                if not all(_pid_alive(p) for p in state_pids):  # the sync would wait 120 s for its ack
+                    raise _worker_error(state_pids, RuntimeError("a worker died during the updates"))
                 collector.update_policy_weights_()
                 clock.lap("weights")
             if evaluator is not None:

@@ -39,6 +39,10 @@ class CollectorConfig:
     # worker, its policy up to a batch or two behind the learner's); true: workers wait during the updates
     sync: bool = True
     torch_threads: int = 1  # intra-op threads of the learner process
+    # a curriculum in one run: the first start_frames frames are collected at current.intensity=start_intensity
+    # (fixed, no intensity_range), the rest at current.*; evaluation always uses current.*
+    start_intensity: float | None = None
+    start_frames: int = 0
 
 
 @dataclass

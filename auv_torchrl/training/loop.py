@@ -54,9 +54,21 @@ def make_agents(cfg: DictConfig) -> SACAgents:
     )
 
 
+def collector_stage(cfg: DictConfig, cfg_container: dict, frames_done: int) -> tuple[dict, int]:
+    """The workers' config and the frame count their collector stops at: the start stage
+    (collector.start_intensity, until collector.start_frames) while frames_done is below it, else the run's."""
+    c = cfg.collector
+    start = int(c.get("start_frames", 0))
+    if frames_done >= start:
+        return cfg_container, int(c.total_frames)
+    current = {**cfg_container["current"], "intensity": float(c.start_intensity), "intensity_range": None}
+    return {**cfg_container, "current": current}, start
+
+
 def make_collector(cfg: DictConfig, actor, cfg_container: dict, frames_done: int):
     c = cfg.collector
-    remaining = max(int(c.total_frames) - frames_done, int(c.frames_per_batch))
+    cfg_container, until = collector_stage(cfg, cfg_container, frames_done)
+    remaining = max(until - frames_done, int(c.frames_per_batch))
     random_left = max(int(cfg.algo.init_random_frames) - frames_done, 0)
     kw = dict(
         frames_per_batch=int(c.frames_per_batch),
@@ -227,8 +239,15 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
         while state["frames"] < total:
             try:
                 batch = next(it)
-            except StopIteration:
-                break
+            except StopIteration:  # the start stage ended (collector.start_frames): the run's own current
+                if state["frames"] >= total:
+                    break
+                _shutdown(collector)
+                collector = None
+                collector = make_collector(cfg, agents.actor, cfg_container, state["frames"])
+                it = iter(collector)
+                state_pids = [p.pid for p in getattr(collector, "procs", [])]
+                continue
             except Exception as exc:
                 raise _worker_error(state_pids, exc) from None
             clock.lap("collect")
@@ -313,14 +332,19 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
     finally:
         bar.close()
         if collector is not None:
-            collector.shutdown(raise_on_error=False) if isinstance(
-                collector, MultiCollector
-            ) else collector.shutdown()
+            _shutdown(collector)
         if evaluator is not None:
             evaluator.shutdown()
         if logger is not None:
             logger.shutdown()
         restore_wandb_mode(saved_mode)
+
+
+def _shutdown(collector) -> None:
+    if isinstance(collector, MultiCollector):
+        collector.shutdown(raise_on_error=False)
+    else:
+        collector.shutdown()
 
 
 def _fmt(x) -> str:

@@ -24,6 +24,20 @@ def check_config(cfg: DictConfig) -> None:
             c.total_frames >= c.frames_per_batch,
             f"collector.total_frames={c.total_frames} is smaller than collector.frames_per_batch={c.frames_per_batch}",
         ),
+        (
+            (c.start_frames == 0) == (c.start_intensity is None),
+            "collector.start_intensity and collector.start_frames go together (a start stage needs both), got "
+            f"start_intensity={c.start_intensity} start_frames={c.start_frames}",
+        ),
+        (
+            c.start_intensity is None or c.start_intensity >= 0,
+            f"collector.start_intensity must be >= 0 (m/s), got {c.start_intensity}",
+        ),
+        (
+            0 <= c.start_frames < c.total_frames and c.start_frames % c.frames_per_batch == 0,
+            f"collector.start_frames={c.start_frames} must be a multiple of collector.frames_per_batch="
+            f"{c.frames_per_batch} in [0, collector.total_frames={c.total_frames})",
+        ),
         (a.batch_size >= 1, f"algo.batch_size must be >= 1, got {a.batch_size}"),
         (a.batch_size <= b.size, f"algo.batch_size={a.batch_size} is larger than buffer.size={b.size}"),
         (

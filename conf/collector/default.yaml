@@ -6,3 +6,6 @@ defaults:
 total_frames: 140000
 frames_per_batch: 200
 num_workers: 2
+# a curriculum in one run: collect the first start_frames frames at this current.intensity (null: no start stage)
+start_intensity: null
+start_frames: 0

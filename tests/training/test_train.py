@@ -58,6 +58,24 @@ def test_async_collector_trains(tmp_path):
     assert len(progress["collector_pids"]) == 2 and progress["seconds"]["update"] > 0
 
 
+def test_start_stage_collects_at_its_intensity_then_the_runs(tmp_path):
+    """collector.start_intensity / start_frames: the first 200 frames at 0.2 m/s, then new workers at 0.8 m/s;
+    the replay holds both, in order, and the training-time evaluation runs at the run's own 0.8 m/s."""
+    from tensordict import TensorDict
+
+    run_dir = tmp_path / "run"
+    args = ["current=uniform", "current.intensity=0.8", "collector.start_intensity=0.2"]
+    proc = run_train([*TINY, *args, "collector.start_frames=200"], run_dir)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["frames"] == 400 and summary["updates"] == 2 * 4  # 2 per batch of 100 from frame 100 on
+    stored = TensorDict.load_memmap(run_dir / "replay")  # in collection order; invalid slots: segment tails
+    speed = stored["agents", "observation", "current"][stored["valid"].reshape(-1)][..., :2].norm(dim=-1)
+    assert speed.shape == (400, 3)
+    assert torch.allclose(speed[:200], torch.tensor(0.2)) and torch.allclose(speed[200:], torch.tensor(0.8))
+    assert json.loads((run_dir / "eval" / "step_200.json").read_text())["intensity"] == 0.8
+
+
 def test_eval_rounds_leave_a_camera_video(tiny_run):
     """eval.video: episode 0 of each round through the three 16 px cameras, 4x zoom, side by side."""
     import imageio.v3 as iio
@@ -116,6 +134,17 @@ def test_policy_file_checks(tiny_run, tmp_path):
         (["algo.batch_size=2000"], "larger than buffer.size"),
         (["collector.num_workers=0"], "num_workers must be >= 1"),
         (["eval.episodes=0"], "eval.episodes must be >= 1"),
+        (["collector.start_frames=200"], "start_intensity and collector.start_frames go together"),
+        (["collector.start_intensity=0.2"], "start_intensity and collector.start_frames go together"),
+        (
+            ["collector.start_intensity=0.2", "collector.start_frames=150"],
+            "start_frames=150 must be a multiple",
+        ),
+        (
+            ["collector.start_intensity=0.2", "collector.start_frames=400"],
+            r"in \[0, collector.total_frames=400\)",
+        ),
+        (["collector.start_intensity=-1", "collector.start_frames=200"], "start_intensity must be >= 0"),
     ],
 )
 def test_incompatible_settings_fail_before_any_worker(override, message, tmp_path):

@@ -9,7 +9,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from auv_torchrl.errors import ConfigError  # noqa: E402
-from auv_torchrl.sim.raycast import RaycastCamera, geom_colours  # noqa: E402
+from auv_torchrl.sim.raycast import RaycastCamera  # noqa: E402
 from auv_torchrl.sim.raycast_bench import (  # noqa: E402
     bench_camera,
     demo_scene_xml,
@@ -18,6 +18,7 @@ from auv_torchrl.sim.raycast_bench import (  # noqa: E402
     random_poses,
     tune_opengl,
 )
+from auv_torchrl.sim.raycast_shading import geom_colours  # noqa: E402
 
 
 def _body(model, name):

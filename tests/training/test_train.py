@@ -76,6 +76,25 @@ def test_start_stage_collects_at_its_intensity_then_the_runs(tmp_path):
     assert json.loads((run_dir / "eval" / "step_200.json").read_text())["intensity"] == 0.8
 
 
+def test_start_stage_is_chosen_by_the_frames_done():
+    """A run (or a resume) below collector.start_frames collects at start_intensity up to start_frames; from
+    there on, at its own current (intensity_range included)."""
+    from omegaconf import OmegaConf
+
+    from auv_torchrl.training.loop import collector_stage
+
+    cfg = compose_tiny(["current.intensity_range=[0.5,1.0]", "collector.start_intensity=0.2"])
+    cfg.collector.start_frames = 200
+    own = OmegaConf.to_container(cfg, resolve=True)
+    for done in (0, 100):
+        stage, until = collector_stage(cfg, own, done)
+        assert until == 200 and stage["current"]["intensity"] == 0.2
+        assert stage["current"]["intensity_range"] is None and stage["env"] == own["env"]
+    assert own["current"]["intensity_range"] == [0.5, 1.0]  # the run's own config is not changed
+    for done in (200, 300):
+        assert collector_stage(cfg, own, done) == (own, 400)
+
+
 def test_eval_rounds_leave_a_camera_video(tiny_run):
     """eval.video: episode 0 of each round through the three 16 px cameras, 4x zoom, side by side."""
     import imageio.v3 as iio

@@ -518,3 +518,26 @@ def test_per_auv_choice_bad_input_is_named_and_writes_nothing(tiny_run, tmp_path
     before = (out / "chosen.json").read_text()
     assert main([str(out), str(good), str(tmp_path / "wrong.json")]) == 2
     assert (out / "chosen.json").read_text() == before and not list(tmp_path.glob(".sel.*"))
+
+
+@pytest.mark.slow
+def test_a_start_stage_shared_by_two_intensities_forks_bit_identically(tmp_path):
+    """Runs that differ only in current.intensity share their start stage exactly, so one run's checkpoint at
+    collector.start_frames, resumed with the other intensity, is the other run (every weight equal)."""
+    import shutil
+
+    stage = ["collector.start_intensity=0.5", "collector.start_frames=200", "eval.every_frames=0"]
+    for inten in ("1.0", "0.75"):
+        proc = run_train([*TINY, *stage, f"current.intensity={inten}"], tmp_path / f"i{inten}")
+        assert proc.returncode == 0, proc.stderr[-3000:]
+    fork = tmp_path / "fork"
+    (fork / "checkpoints").mkdir(parents=True)
+    shutil.copytree(
+        tmp_path / "i1.0" / "checkpoints" / "checkpoint-000000000200",
+        fork / "checkpoints" / "checkpoint-000000000200",
+    )
+    proc = run_train([f"resume={fork}", "current.intensity=0.75"])
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    weights = {k: torch.load(tmp_path / k / "policy.pt")["state_dict"] for k in ("i1.0", "i0.75", "fork")}
+    assert all(torch.equal(weights["fork"][k], v) for k, v in weights["i0.75"].items())
+    assert not all(torch.equal(weights["i1.0"][k], v) for k, v in weights["i0.75"].items())

@@ -5,16 +5,59 @@
 #   SEEDS=0,1,2 LAUNCHER=local_parallel AUV_N_JOBS=4 bash launch/table1.sh algo=vhm_sac_paper
 #   INTENSITIES=0.25,1.0 FRAMES=400 EPISODES=3 bash launch/table1.sh   # a tiny sweep
 #   SELECT=1 bash launch/table1.sh      # each run's kept checkpoint that is best on validation episodes
+#   START_INTENSITY=0.5 START_FRAMES=240000 FRAMES=340000 bash launch/table1.sh   # a shared start stage
+# With START_INTENSITY and START_FRAMES every job collects its first START_FRAMES frames at START_INTENSITY
+# (collector.start_intensity / start_frames), and FRAMES in all. That stage is the same computation for every
+# intensity of a seed (tested bit for bit), so it is trained once per seed, in $SWEEP_DIR/start/s<seed>/, and
+# each job resumes a copy of its last checkpoint at its own intensity: START_FRAMES + n x (FRAMES -
+# START_FRAMES) frames per seed instead of n x FRAMES. The stage keeps its replay buffer in its checkpoint
+# (checkpoint.save_buffer=true), which the jobs carry on. Not with LAUNCHER=slurm.
 # Settings: see launch/common.sh. Layout: $SWEEP_DIR/train/i<intensity>_s<seed>/{policy.pt,eval.json,...},
 # $SWEEP_DIR/baselines/<policy>_i<intensity>/eval.json, $SWEEP_DIR/report/ (docs/REPORTING.md).
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 SWEEP_DIR="${SWEEP_DIR:-multirun/table1/$(date -u +%Y-%m-%d_%H-%M-%S)}"
 GROUP="${GROUP:-table1-$(basename "$SWEEP_DIR")}"
+START_INTENSITY="${START_INTENSITY:-}" START_FRAMES="${START_FRAMES:-}"
+if [[ -n "$START_INTENSITY$START_FRAMES" ]]; then  # checked before anything is written
+  [[ -n "$START_INTENSITY" && -n "$START_FRAMES" ]] \
+    || { echo "table1: START_INTENSITY and START_FRAMES go together" >&2; exit 2; }
+  [[ "$START_FRAMES" =~ ^[0-9]+$ && "$FRAMES" =~ ^[0-9]+$ ]] && (( FRAMES > START_FRAMES )) \
+    || { echo "table1: a start stage needs FRAMES (the total) above START_FRAMES=$START_FRAMES" >&2; exit 2; }
+  [[ "$LAUNCHER" != slurm ]] || { echo "table1: START_* is not supported with LAUNCHER=slurm" >&2; exit 2; }
+fi
 mkdir -p "$SWEEP_DIR"
 START=$(date +%s)
 
 mapfile -t COMMON < <(train_common)
-if [[ "$LAUNCHER" == local_parallel ]]; then
+if [[ -n "$START_INTENSITY$START_FRAMES" ]]; then
+  STAGE=("collector.start_intensity=$START_INTENSITY" "collector.start_frames=$START_FRAMES"
+    "collector.total_frames=$FRAMES")
+  ckpt_name="checkpoint-$(printf '%012d' "$START_FRAMES")"
+  for s in ${SEEDS//,/ }; do  # the start stage, once per seed (a rerun keeps a finished one)
+    start="$SWEEP_DIR/start/s$s"
+    [[ -f "$start/policy.pt" ]] && continue
+    mkdir -p "$SWEEP_DIR/start"
+    echo "table1: start stage of seed $s at $START_INTENSITY m/s ($START_FRAMES frames)"
+    "$BIN/auv-train" "seed=$s" "${COMMON[@]}" ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"} \
+      "current.intensity=$START_INTENSITY" "collector.total_frames=$START_FRAMES" checkpoint.save_buffer=true \
+      "hydra.run.dir=$start" \
+      > "$start.log" 2>&1 || { echo "table1: start stage $start failed (see $start.log)" >&2; exit 1; }
+  done
+  for i in ${INTENSITIES//,/ }; do for s in ${SEEDS//,/ }; do  # each job resumes a copy at its intensity
+    job="$SWEEP_DIR/train/i${i}_s$s"
+    [[ -f "$job/policy.pt" ]] && continue
+    if [[ ! -d "$job/checkpoints" ]]; then
+      rm -rf "$job.tmp" && mkdir -p "$job.tmp/checkpoints"
+      cp -r "$SWEEP_DIR/start/s$s/checkpoints/$ckpt_name" "$job.tmp/checkpoints/" \
+        || { echo "table1: the start stage of seed $s has no $ckpt_name" >&2; exit 1; }
+      mv "$job.tmp" "$job"  # a killed copy leaves no job dir to resume
+    fi
+    echo "$job resume=$job current.intensity=$i ${STAGE[*]} hydra.run.dir=$job"
+  done; done | { if [[ "$LAUNCHER" == local_parallel ]]; then P="${AUV_N_JOBS:-2}"; else P=1; fi
+    export BIN; xargs -r -P "$P" -L 1 bash -c 'job="$1"; shift
+      "$BIN/auv-train" "$@" > "$job.log" 2>&1 \
+        || { echo "table1: training job $job failed (see $job.log)" >&2; exit 1; }' _; }
+elif [[ "$LAUNCHER" == local_parallel ]]; then
   for i in ${INTENSITIES//,/ }; do for s in ${SEEDS//,/ }; do
     echo "i${i}_s$s current.intensity=$i seed=$s ${COMMON[*]} ${TRAIN_ARGS[*]}"
   done; done | parallel_train

@@ -109,6 +109,39 @@ def test_curriculum_bad_settings_are_named_before_anything_runs(tmp_path, env, m
     assert not sweep.exists()
 
 
+@pytest.mark.parametrize(
+    ("env", "message"),
+    [
+        ({"START_INTENSITY": "0.5"}, "START_INTENSITY and START_FRAMES go together"),
+        ({"START_FRAMES": "1000"}, "START_INTENSITY and START_FRAMES go together"),
+        (
+            {"START_INTENSITY": "0.5", "START_FRAMES": "1000"},
+            "needs FRAMES (the total) above START_FRAMES=1000",
+        ),
+        ({"START_INTENSITY": "0.5", "START_FRAMES": "1000", "FRAMES": "1000"}, "above START_FRAMES=1000"),
+        ({"START_INTENSITY": "0.5", "START_FRAMES": "1e3", "FRAMES": "2000"}, "above START_FRAMES=1e3"),
+        ({"START_INTENSITY": "0.5", "START_FRAMES": "10", "FRAMES": "20", "LAUNCHER": "slurm"}, "slurm"),
+    ],
+)
+def test_table1_start_stage_bad_settings_are_named_before_anything_runs(tmp_path, env, message):
+    import sys
+
+    sweep = tmp_path / "s"
+    r = subprocess.run(
+        ["bash", str(REPO / "launch" / "table1.sh")],
+        env={
+            "PATH": "/usr/bin:/bin",
+            "SWEEP_DIR": str(sweep),
+            "BIN": str(Path(sys.executable).parent),
+            **env,
+        },
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2 and message in r.stderr, r.stderr
+    assert not sweep.exists()
+
+
 def test_job_config_prefers_the_runs_own_config(tmp_path):
     """A resumed run's config.yaml (rewritten at each start) over its launch's .hydra/config.yaml."""
     import sys

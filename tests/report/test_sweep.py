@@ -129,6 +129,33 @@ def test_tiny_table1_and_robust_sweeps_end_to_end(tmp_path):
 
 
 @pytest.mark.slow
+def test_tiny_table1_with_a_shared_start_stage(tmp_path):
+    """START_INTENSITY/START_FRAMES: one start stage per seed, each job resumes a copy at its own intensity and
+    trains to FRAMES; every job is then evaluated and reported like any other."""
+    import torch
+
+    sweep = tmp_path / "table1"
+    r = _run("table1.sh", tmp_path, SWEEP_DIR=str(sweep), INTENSITIES="0.25,1.0", START_INTENSITY="0.5",
+             START_FRAMES="50", BASELINES="0")  # fmt: skip
+    assert r.stdout.count("start stage of seed 0") == 1
+    start = yaml.safe_load((sweep / "start" / "s0" / "config.yaml").read_text())
+    assert start["current"]["intensity"] == 0.5 and start["collector"]["total_frames"] == 50
+    weights = {}
+    for inten in (0.25, 1.0):
+        job = sweep / "train" / f"i{inten}_s0"
+        cfg = yaml.safe_load((job / "config.yaml").read_text())
+        assert cfg["current"]["intensity"] == inten and cfg["collector"]["total_frames"] == 100
+        assert cfg["collector"]["start_intensity"] == 0.5 and cfg["collector"]["start_frames"] == 50
+        assert json.loads((job / "summary.json").read_text())["frames"] == 100
+        assert json.loads((job / "eval.json").read_text())["intensity"] == inten
+        weights[inten] = torch.load(job / "policy.pt")["state_dict"]
+    assert any(
+        (weights[0.25][k] != v).any() for k, v in weights[1.0].items()
+    )  # trained apart after the stage
+    assert "1.00 m/s" in (sweep / "report" / "report.md").read_text()
+
+
+@pytest.mark.slow
 def test_tiny_curriculum_end_to_end(tmp_path):
     """Base run at 0.5 m/s, then 1.0 and 0.25 warm-started from it; a rerun keeps the stages; BASE_RUN reuses
     a trained run as the base stage."""

@@ -522,11 +522,12 @@ def test_per_auv_choice_bad_input_is_named_and_writes_nothing(tiny_run, tmp_path
 
 @pytest.mark.slow
 def test_a_start_stage_shared_by_two_intensities_forks_bit_identically(tmp_path):
-    """Runs that differ only in current.intensity share their start stage exactly, so one run's checkpoint at
-    collector.start_frames, resumed with the other intensity, is the other run (every weight equal)."""
+    """Runs that differ only in current.intensity share their start stage exactly (their training-time
+    evaluations, at their own intensity, change nothing), so one run's checkpoint at collector.start_frames,
+    resumed with the other intensity, is the other run (every weight equal)."""
     import shutil
 
-    stage = ["collector.start_intensity=0.5", "collector.start_frames=200", "eval.every_frames=0"]
+    stage = ["collector.start_intensity=0.5", "collector.start_frames=200"]  # evaluated at 200 and 400
     for inten in ("1.0", "0.75"):
         proc = run_train([*TINY, *stage, f"current.intensity={inten}"], tmp_path / f"i{inten}")
         assert proc.returncode == 0, proc.stderr[-3000:]

@@ -6,7 +6,7 @@
 #   TRAIN_EVAL_EPISODES, EVAL_EVERY  the training-time learning-curve evaluator (eval.episodes,
 #                eval.every_frames of auv-train; empty: the recipe's defaults). Table 1 cells come from the
 #                separate EPISODES-episode auv-eval of each run's final policy.pt, never from these.
-#   LAUNCHER     basic | local_parallel | slurm (submitit)           default basic
+#   LAUNCHER     basic | local_parallel | slurm (submitit)           default basic (table1.sh: local_parallel)
 #                (local_parallel: parallel auv-train processes, auv-eval sweeps via joblib)
 #   AUV_N_JOBS   jobs at once with LAUNCHER=local_parallel          default 2
 #   LOGGER       csv | tensorboard | wandb                          default csv

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Table 1 of the letter: one training run per (current intensity, seed), each evaluated at its own intensity
 # on held-out routes and seeds (150 episodes), los/random baselines evaluated the same way, then auv-report.
-#   bash launch/table1.sh                                   # the default recipe (make sweep)
+#   bash launch/table1.sh                                   # the default recipe (make sweep), 2 jobs at once
+#   LAUNCHER=basic bash launch/table1.sh                    # one job at a time (Hydra's basic launcher)
 #   SEEDS=0,1,2 LAUNCHER=local_parallel AUV_N_JOBS=4 bash launch/table1.sh algo=vhm_sac_paper
 #   INTENSITIES=0.25,1.0 FRAMES=400 EPISODES=3 bash launch/table1.sh   # a tiny sweep
 #   SELECT=1 bash launch/table1.sh      # each run's kept checkpoint that is best on validation episodes
@@ -14,6 +15,9 @@
 # (checkpoint.save_buffer=true), which the jobs carry on. Not with LAUNCHER=slurm.
 # Settings: see launch/common.sh. Layout: $SWEEP_DIR/train/i<intensity>_s<seed>/{policy.pt,eval.json,...},
 # $SWEEP_DIR/baselines/<policy>_i<intensity>/eval.json, $SWEEP_DIR/report/ (docs/REPORTING.md).
+# the jobs are independent: two side by side on 2 cores each train about as fast as one alone (a sync run leaves
+# the workers idle while it updates, and the learner while they collect; docs/REPORTING.md)
+LAUNCHER="${LAUNCHER:-local_parallel}"
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 SWEEP_DIR="${SWEEP_DIR:-multirun/table1/$(date -u +%Y-%m-%d_%H-%M-%S)}"
 GROUP="${GROUP:-table1-$(basename "$SWEEP_DIR")}"

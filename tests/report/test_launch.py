@@ -77,6 +77,25 @@ def test_unknown_select_is_named(tmp_path):
     assert not (tmp_path / "s").exists()
 
 
+def _exits_2_before_anything_runs(tmp_path, script, env, message):
+    import sys
+
+    sweep = tmp_path / "s"
+    r = subprocess.run(
+        ["bash", str(REPO / "launch" / script)],
+        env={
+            "PATH": "/usr/bin:/bin",
+            "SWEEP_DIR": str(sweep),
+            "BIN": str(Path(sys.executable).parent),
+            **env,
+        },
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 2 and message in r.stderr, r.stderr
+    assert not sweep.exists()
+
+
 @pytest.mark.parametrize(
     ("env", "message"),
     [
@@ -91,22 +110,7 @@ def test_unknown_select_is_named(tmp_path):
     ],
 )
 def test_curriculum_bad_settings_are_named_before_anything_runs(tmp_path, env, message):
-    import sys
-
-    sweep = tmp_path / "s"
-    r = subprocess.run(
-        ["bash", str(REPO / "launch" / "curriculum.sh")],
-        env={
-            "PATH": "/usr/bin:/bin",
-            "SWEEP_DIR": str(sweep),
-            "BIN": str(Path(sys.executable).parent),
-            **env,
-        },
-        capture_output=True,
-        text=True,
-    )
-    assert r.returncode == 2 and message in r.stderr, r.stderr
-    assert not sweep.exists()
+    _exits_2_before_anything_runs(tmp_path, "curriculum.sh", env, message)
 
 
 @pytest.mark.parametrize(
@@ -124,22 +128,7 @@ def test_curriculum_bad_settings_are_named_before_anything_runs(tmp_path, env, m
     ],
 )
 def test_table1_start_stage_bad_settings_are_named_before_anything_runs(tmp_path, env, message):
-    import sys
-
-    sweep = tmp_path / "s"
-    r = subprocess.run(
-        ["bash", str(REPO / "launch" / "table1.sh")],
-        env={
-            "PATH": "/usr/bin:/bin",
-            "SWEEP_DIR": str(sweep),
-            "BIN": str(Path(sys.executable).parent),
-            **env,
-        },
-        capture_output=True,
-        text=True,
-    )
-    assert r.returncode == 2 and message in r.stderr, r.stderr
-    assert not sweep.exists()
+    _exits_2_before_anything_runs(tmp_path, "table1.sh", env, message)
 
 
 def test_job_config_prefers_the_runs_own_config(tmp_path):

@@ -23,6 +23,17 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 register_configs()
 
 
+def with_new_keys(saved: DictConfig, composed: DictConfig) -> DictConfig:
+    """A resumed run's config (read untyped from its checkpoint) with the keys added to the schema since it was
+    saved, at their composed values; every saved key, one since removed included, is kept as saved."""
+    for key, value in composed.items():
+        if key not in saved:
+            saved[key] = value
+        elif isinstance(value, DictConfig) and isinstance(saved[key], DictConfig):
+            with_new_keys(saved[key], value)
+    return saved
+
+
 def run(cfg: DictConfig, run_dir: str) -> dict:
     from torchrl.checkpoint import resume_config
 
@@ -36,7 +47,7 @@ def run(cfg: DictConfig, run_dir: str) -> dict:
         except CheckpointError as exc:
             raise CheckpointError(f"resume: {exc}") from None
         overrides = [o for o in _task_overrides() if not o.startswith("resume=")]
-        resumed = resume_config(cfg, ckpt, overrides=overrides)
+        resumed = with_new_keys(resume_config(cfg, ckpt, overrides=overrides), cfg)
         resumed.resume = cfg.resume
         check_config(resumed)
         return train(resumed, cfg.resume, resume_path=ckpt)

@@ -542,3 +542,25 @@ def test_a_start_stage_shared_by_two_intensities_forks_bit_identically(tmp_path)
     weights = {k: torch.load(tmp_path / k / "policy.pt")["state_dict"] for k in ("i1.0", "i0.75", "fork")}
     assert all(torch.equal(weights["fork"][k], v) for k, v in weights["i0.75"].items())
     assert not all(torch.equal(weights["i1.0"][k], v) for k, v in weights["i0.75"].items())
+
+
+def test_a_run_saved_before_new_keys_resumes_with_their_defaults():
+    """A checkpoint's config from before collector.start_* existed (and with a key removed since) resumes: the new
+    keys take their composed values, every saved value is kept, and the config checks pass."""
+    from omegaconf import OmegaConf
+
+    from auv_torchrl.train import with_new_keys
+    from auv_torchrl.training.validate import check_config
+
+    composed = compose_tiny()
+    old = OmegaConf.to_container(composed, resolve=True)
+    for key in ("start_intensity", "start_frames"):
+        del old["collector"][key]
+    old["collector"].update(sync=False, worker_timeout_s=30.0)
+    saved = OmegaConf.create(old)
+    with pytest.raises(Exception, match="start_frames"):
+        check_config(saved)
+    resumed = with_new_keys(saved, composed)
+    check_config(resumed)
+    assert resumed.collector.start_frames == 0 and resumed.collector.start_intensity is None
+    assert resumed.collector.sync is False and resumed.collector.worker_timeout_s == 30.0

@@ -56,11 +56,8 @@ if [[ -n "$START_INTENSITY$START_FRAMES" ]]; then
         || { echo "table1: the start stage of seed $s has no $ckpt_name" >&2; exit 1; }
       mv "$job.tmp" "$job"  # a killed copy leaves no job dir to resume
     fi
-    echo "$job resume=$job current.intensity=$i ${STAGE[*]} hydra.run.dir=$job"
-  done; done | { if [[ "$LAUNCHER" == local_parallel ]]; then P="${AUV_N_JOBS:-2}"; else P=1; fi
-    export BIN; xargs -r -P "$P" -L 1 bash -c 'job="$1"; shift
-      "$BIN/auv-train" "$@" > "$job.log" 2>&1 \
-        || { echo "table1: training job $job failed (see $job.log)" >&2; exit 1; }' _; }
+    echo "i${i}_s$s resume=$job current.intensity=$i ${STAGE[*]}"
+  done; done | { [[ "$LAUNCHER" == local_parallel ]] || AUV_N_JOBS=1; parallel_train; }
 elif [[ "$LAUNCHER" == local_parallel ]]; then
   for i in ${INTENSITIES//,/ }; do for s in ${SEEDS//,/ }; do
     echo "i${i}_s$s current.intensity=$i seed=$s ${COMMON[*]} ${TRAIN_ARGS[*]}"

@@ -1,4 +1,8 @@
-"""Ray-cast underwater camera: one `mj_multiRay` ray per pixel, Lambertian shading, water optics.
+"""Ray-cast underwater camera: one ray per pixel, Lambertian shading, water optics.
+
+Every ray that can reach a solid (pipe, AUVs) is cast by MuJoCo's `mj_multiRay`; planes (the seabed) are
+met in closed form, and a ray whose bounding tests say it can only meet a plane is not cast. The per-pixel
+loops are compiled (numba, `auv_torchrl.sim.raycast_kernels`).
 
 A drop-in for the OpenGL camera (`env.camera.backend=raycast`): same pose (data.cam_xpos / cam_xmat), same
 perspective as MuJoCo's renderer (fovy is vertical, pixel centres), so what is visible agrees with OpenGL.
@@ -15,6 +19,7 @@ import mujoco
 import numpy as np
 
 from auv_torchrl.errors import ConfigError
+from auv_torchrl.sim import raycast_kernels as kernels
 from auv_torchrl.sim.raycast_shading import MujocoLights, PlaneTextures, geom_colours
 
 # Turbid coastal water (a dark object fades out over ~10-15 m, like the env's OpenGL fog), per metre, (R, G, B):
@@ -24,7 +29,6 @@ DEFAULT_BACKSCATTER = (0.14, 0.14, 0.14)
 DEFAULT_WATER_RGB = (0.06, 0.22, 0.26)
 # MuJoCo's default visible groups (mjvOption.geomgroup): 0, 1 and 2.
 DEFAULT_GEOMGROUP = (1, 1, 1, 0, 0, 0)
-_FAR = 1e30  # stands in for the infinite distance of a miss in the float32 shading
 
 
 def camera_ray_directions(height: int, width: int, fovy_deg: float) -> np.ndarray:
@@ -79,15 +83,16 @@ def ray_visible_geoms(model: mujoco.MjModel, geomgroup, flg_static: bool, bodyex
 
 
 class FlatScene:
-    """The geoms a camera can hit, copied once into a private one-body model; the ones in view are synced per cast.
+    """The solids a camera can hit, copied once into a private one-body model; the ones in view are set per cast.
 
     mj_multiRay tests every body's bounding sphere for every ray (~6 ns per body per ray: a pipe of 50 capsule
     bodies costs more than the rays themselves) and then every geom of a body it enters (~3 ns each). Here all
-    geoms sit in the world body, and before each cast `sync` keeps only those whose bounding sphere meets the
-    camera's view frustum within the cutoff: their rows (type, size, bounding box, radius) go first, the world
-    body's geom count is cut to them, and their world poses are copied from the simulation's data. No ray
-    leaves the frustum, so the hits equal mj_multiRay on the full model (tested). An infinite plane in group 5
-    (never cast against, never kept) holds the world body's bounding box unbounded.
+    solids sit in the world body, and before each cast only those whose bounding sphere meets the camera's
+    view frustum within the cutoff, and that some ray may meet, are kept: `raycast_kernels.prepare` picks
+    them, copies their world poses, and when the set changes puts their rows (type, size, bounding box,
+    radius) first and cuts the world body's geom count to them. No ray leaves the frustum, so the hits equal mj_multiRay on the full
+    model (tested). An infinite plane in group 5 (never cast against, never kept) holds the world body's
+    bounding box unbounded. Planes are not copied: the camera meets them in closed form.
     """
 
     def __init__(self, model: mujoco.MjModel, geom_ids: np.ndarray):
@@ -101,46 +106,26 @@ class FlatScene:
         self.data = mujoco.MjData(m)
         self.geom_ids = np.asarray(geom_ids, dtype=np.int32)
         n = len(self.geom_ids)
-        # a plane is infinite: never culled (older MuJoCo also drops a radius-0 plane beyond the cutoff)
-        m.geom_rbound[m.geom_type == mujoco.mjtGeom.mjGEOM_PLANE] = 1e10
+        m.geom_rbound[n] = 1e10  # the holder plane is infinite: never culled
         self._rows = {
             k: getattr(m, k)[:n].copy() for k in ("geom_type", "geom_size", "geom_aabb", "geom_rbound")
         }
-        self._radius = self._rows["geom_rbound"]
+        self.radius = self._rows["geom_rbound"].copy()
+        self.aabb = np.ascontiguousarray(model.geom_aabb[self.geom_ids], dtype=np.float64)
         self.to_full = np.full(n + 1, -1, dtype=np.int32)  # private id -> model id; a miss (-1) stays -1
-        self._all = np.arange(n)
-        self._keep, self.n_kept = self._all, -1  # -1: rows not yet written
-        self._xpos, self._xmat = self.data.geom_xpos, self.data.geom_xmat
+        self.last_keep = np.full(n + 1, -1, dtype=np.int64)  # the kept rows, then their count (-1: none yet)
         self.geomgroup = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)
 
     @staticmethod
     def supports(model: mujoco.MjModel, geom_ids: np.ndarray) -> bool:
         return all(int(t) in _FLAT_TYPES for t in model.geom_type[geom_ids])
 
-    def sync(
-        self, data: mujoco.MjData, pnt: np.ndarray, rot: np.ndarray, planes: np.ndarray | None, cutoff: float
-    ) -> None:
-        """Keep the geoms whose bounding sphere meets the frustum (`planes` [4, 3]: inward unit normals of its
-        sides in the camera frame; None keeps all) within `cutoff` of `pnt`, and copy their poses."""
-        xpos = data.geom_xpos[self.geom_ids]
-        if planes is None:
-            keep = self._all
-        else:
-            rel = xpos - pnt
-            r = self._radius
-            inside = (rel @ (rot @ planes.T) >= -r[:, None]).all(axis=1)
-            inside &= np.einsum("ij,ij->i", rel, rel) <= (cutoff + r) ** 2
-            keep = np.flatnonzero(inside)
-        k = len(keep)
-        if k != self.n_kept or not np.array_equal(keep, self._keep):  # the set in view changed: reorder rows
-            m = self.model
-            for name, rows in self._rows.items():
-                getattr(m, name)[:k] = rows[keep]
-            m.body_geomnum[0] = k
-            self.to_full[:k] = self.geom_ids[keep]
-            self._keep, self.n_kept = keep, k
-        self._xpos[:k] = xpos[keep]
-        self._xmat[:k] = data.geom_xmat[self.geom_ids[keep]]
+    def kernel_args(self) -> tuple:
+        """What `raycast_kernels.prepare` writes the kept solids' poses and rows into, after `keep`."""
+        m = self.model
+        rows = [self._rows[k] for k in ("geom_type", "geom_size", "geom_aabb", "geom_rbound")]
+        flat = (m.geom_type, m.geom_size, m.geom_aabb, m.geom_rbound, m.body_geomnum, self.to_full)
+        return (self.data.geom_xpos, self.data.geom_xmat, self.last_keep, *rows, *flat)
 
 
 class RaycastCamera:
@@ -149,9 +134,12 @@ class RaycastCamera:
     After each `render` (or `cast`), `geom_ids` [H, W] int32 holds the hit geom per pixel (-1: miss) and
     `depth` [H, W] the distance along each ray (inf: miss). `exclude_body_id` is the AUV's own body: its geoms
     are never hit (mj_multiRay bodyexclude). A hit beyond `max_distance` (default: `visibility()`, where the
-    water hides a surface to half a grey level) counts as a miss. With `flatten` (default) the rays go into a
-    `FlatScene` copy of the hittable geoms, culled to the view frustum when `cull`: the same hits, several times
-    faster; geom visibility (group, rgba alpha) and sizes are read once, at construction. `noise_std` (0..1
+    water hides a surface to half a grey level) counts as a miss. With `flatten` (default) planes are met in closed form and
+    the other rays go into a `FlatScene` copy of the hittable solids; with `cull` (default) only the solids in
+    the view frustum, and only the rays that may meet one of them before their plane hit (bounding sphere,
+    then bounding box), are cast: the same hits, several times faster. Without `flatten` (or with geom
+    types the copy does not support) every ray goes to mj_multiRay on the full model. Geom visibility
+    (group, rgba alpha) and sizes are read once, at construction. `noise_std` (0..1
     intensity units) adds Gaussian sensor noise from a numpy Generator seeded by `seed` (`reseed` resets it);
     it is 0 by default, and then a render is a pure function of the state.
     """
@@ -219,10 +207,15 @@ class RaycastCamera:
             self._mj_lights = MujocoLights(model)
         visible = ray_visible_geoms(model, self.geomgroup, self.flg_static, self.exclude_body_id)
         self.textures = PlaneTextures(model, visible, model.ngeom + 1) if textures else None
-        self.flat = FlatScene(model, visible) if flatten and FlatScene.supports(model, visible) else None
-        self._frustum = frustum_planes(self.height, self.width, self.fovy) if cull else None
-        has_plane = bool(np.any(model.geom_type == mujoco.mjtGeom.mjGEOM_PLANE))
-        self._direct_cutoff = 1e10 if has_plane else self.max_distance  # see FlatScene on plane radii
+        is_plane = model.geom_type[visible] == mujoco.mjtGeom.mjGEOM_PLANE
+        self._planes, solids = visible[is_plane], visible[~is_plane]
+        self.flat = FlatScene(model, solids) if flatten and FlatScene.supports(model, solids) else None
+        self._cull = bool(cull)
+        self._frustum = frustum_planes(self.height, self.width, self.fovy)
+        self._tan_half = float(np.tan(np.deg2rad(self.fovy) / 2.0))
+        self._pixels = np.arange(self.height * self.width, dtype=np.int64).reshape(self.height, self.width)
+        has_plane = bool(is_plane.any())
+        self._direct_cutoff = 1e10 if has_plane else self.max_distance  # older MuJoCo culls radius-0 planes
 
         n = self.height * self.width
         self._vec = np.empty((n, 3))
@@ -231,19 +224,24 @@ class RaycastCamera:
         self._normal = np.empty((n, 3))
         self.geom_ids = self._geomid.reshape(self.height, self.width)
         self.depth = self._dist.reshape(self.height, self.width)
-        # Shading works channel-major ([3, n]: long inner loops) in float32, 0..255 units.
+        self._keep = np.empty(0 if self.flat is None else len(solids), dtype=np.int64)
+        self._ray_idx, self._sub_vec = np.empty(n, dtype=np.int64), np.empty((n, 3))
+        self._sub_geom, self._sub_dist = np.empty(n, dtype=np.int32), np.empty(n)
+        self._sub_normal = np.empty((n, 3))
+        self._plane_size = np.ascontiguousarray(model.geom_size[self._planes, :2], dtype=np.float64)
+        # Shading (raycast_kernels.shade) works in float32, 0..255 units.
         f32 = np.float32
         colour = 255.0 * geom_colours(model).T  # [3, ngeom + 1]; textured planes' texels after it
         if self.textures is not None:
             colour = np.concatenate([colour, self.textures.columns], axis=1)
-            self._column = np.empty(n, dtype=np.int64)
-        self._colour = np.ascontiguousarray(colour, dtype=f32)
-        self._neg_coef = -np.concatenate([self.attenuation, self.backscatter]).astype(f32)[:, None]
-        self._water255 = (255.0 * self.water_rgb).astype(f32)[:, None]
+        self._colour = np.ascontiguousarray(colour.T, dtype=f32)  # [C, 3]: a pixel's channels side by side
+        self._neg_coef = -np.concatenate([self.attenuation, self.backscatter]).astype(f32)
+        self._water255 = (255.0 * self.water_rgb).astype(f32)
         self._water_half = self._water255 + f32(0.5)
-        self._clear_channel = bool(np.any(self.backscatter == 0))
-        self._shade = np.empty(n)
-        self._shade32 = np.empty(n, dtype=f32)
+        self._fog = np.asarray(() if self.fog is None else self.fog, dtype=np.float64)
+        self._no_noise = np.empty((3, 0), dtype=f32)
+        self._no_ids = np.empty(0, dtype=np.int32)
+        self._tex = (self.textures or PlaneTextures(model, visible[:0], 0)).kernel_args()
         # a light fixed in the world (or given) is read once; one on a moving body at every render
         self._neg_light = np.array([0.0, 0.0, 1.0])
         self._light_fixed = True
@@ -255,10 +253,37 @@ class RaycastCamera:
                 self._neg_light = -_unit(model.light_dir[lid])
             else:
                 self._light_fixed = None
-        self._dist32 = np.empty(n, dtype=f32)
-        self._expo = np.empty((6, n), dtype=f32)
-        self._rgb = np.empty((3, n), dtype=f32)
-        self._tmp = np.empty((3, n), dtype=f32)
+        if lighting == "mujoco":
+            lights = self._mj_lights
+            self._ambient, self._diffuse = lights.ambient, lights.diffuse
+            self._headlight, self._light_ids = lights.headlight, np.array(lights.light_ids, dtype=np.int64)
+            self._fixed_towards = np.empty((0, 3))
+        else:  # ambient + (1 - ambient) max(0, n . -l): one white light
+            self._ambient = np.full(3, self.ambient, dtype=f32)
+            self._diffuse = np.full((3, 1), 1.0 - self.ambient, dtype=f32)
+            self._headlight, self._light_ids = False, np.empty(0, dtype=np.int64)
+            self._fixed_towards = self._neg_light.reshape(1, 3).copy()
+
+        self._data = None  # the MjData whose views `_views` holds
+        plane_slot = np.full(model.ngeom, -1, dtype=np.int64)
+        plane_slot[self._planes] = np.arange(len(self._planes))
+        self._sub_views = {}
+        to_full = self._no_ids if self.flat is None else self.flat.to_full
+        self._merge_args = (self._sub_geom, self._sub_dist, self._sub_normal, to_full, self.max_distance,
+                            self._geomid, self._dist, self._normal)  # fmt: skip
+        if self.flat is not None:
+            flat = self.flat
+            self._prepare_args = (
+                self._planes, self._plane_size, flat.geom_ids, flat.radius, flat.aabb, self._cull,
+                self._frustum, self._tan_half, self._pixels, self.max_distance, self._geomid, self._dist,
+                self._keep, self._ray_idx, self._sub_vec, *flat.kernel_args(),
+            )  # fmt: skip
+        self._shade_args = (
+            self._dirs_cam, self._colour, plane_slot, *self._tex,
+            self._headlight,
+            self._light_ids, self._fixed_towards, self._ambient, self._diffuse, lighting == "mujoco",
+            self._fog, self._eye_depth, self._neg_coef, self._water255, self._water_half,
+        )  # fmt: skip
 
     def visibility(self) -> float:
         """Distance (m) beyond which a surface changes no pixel by half a grey level: the ray cutoff.
@@ -276,26 +301,59 @@ class RaycastCamera:
         self.rng = np.random.default_rng(seed)
 
     def cast(self, data: mujoco.MjData) -> np.ndarray:
-        """Cast the rays from the camera's current pose; returns `geom_ids` [H, W] (-1 where nothing is hit)."""
-        self._rot = rot = data.cam_xmat[self.cam_id].reshape(3, 3)
-        np.matmul(self._dirs_cam, rot.T, out=self._vec)
-        pnt, vec = data.cam_xpos[self.cam_id], self._vec.reshape(-1)
+        """Cast the rays from the camera's current pose; returns `geom_ids` [H, W] (-1 where nothing is hit).
+
+        With the flat scene, planes are met in closed form and only the rays that may reach a solid in view
+        before them go to mj_multiRay; without it, every ray goes to mj_multiRay on the full model."""
+        kernels.merge(self._ray_idx, self._cast_rays(data), *self._merge_args)
+        return self.geom_ids
+
+    def _cast_rays(self, data: mujoco.MjData) -> int:
+        """A cast up to the merge of the solids' hits (`raycast_kernels.merge`); returns the rays cast into
+        the flat scene."""
+        pnt, rot, xpos, xmat, _ = self._views(data)
         flat = self.flat
         if flat is None:
-            args = (self.model, data, pnt, vec, self.geomgroup, self.flg_static, self.exclude_body_id)
-            cutoff = self._direct_cutoff
-        else:
-            flat.sync(data, pnt, rot, self._frustum, self.max_distance)
-            args = (flat.model, flat.data, pnt, vec, flat.geomgroup, True, -1)
-            cutoff = self.max_distance
-        mujoco.mj_multiRay(
-            *args, self._geomid, self._dist, self._normal.reshape(-1), self._geomid.size, cutoff
-        )
-        if flat is not None:
-            np.take(flat.to_full, self._geomid, out=self._geomid)
-        self._geomid[self._dist > self.max_distance] = -1  # beyond the visibility: open water, in both modes
-        self._dist[self._geomid < 0] = np.inf
-        return self.geom_ids
+            np.matmul(self._dirs_cam, rot.T, out=self._vec)
+            mujoco.mj_multiRay(
+                self.model, data, pnt, self._vec.reshape(-1), self.geomgroup, self.flg_static,
+                self.exclude_body_id, self._geomid, self._dist, self._normal.reshape(-1), self._geomid.size,
+                self._direct_cutoff,
+            )  # fmt: skip
+            return 0
+        _, k = kernels.prepare(self._dirs_cam, rot, pnt, xpos, xmat, *self._prepare_args)
+        if k:
+            views = self._sub_views.get(k)
+            if views is None:  # mj_multiRay wants arrays of exactly k rays: views made once per k
+                views = (self._sub_vec[:k].reshape(-1), self._sub_geom[:k], self._sub_dist[:k],
+                         self._sub_normal[:k].reshape(-1))  # fmt: skip
+                self._sub_views[k] = views
+            vec, geom, dist, normal = views
+            mujoco.mj_multiRay(
+                flat.model,
+                flat.data,
+                pnt,
+                vec,
+                flat.geomgroup,
+                True,
+                -1,
+                geom,
+                dist,
+                normal,
+                k,
+                self.max_distance,
+            )
+        return k
+
+    def _views(self, data: mujoco.MjData) -> tuple:
+        """data's camera position and rotation, geom_xpos, geom_xmat and light_xdir, as numpy views made once
+        per MjData (each attribute access would make a new view; the memory does not move)."""
+        if data is not self._data:
+            cam = self.cam_id
+            self._data_views = (data.cam_xpos[cam], data.cam_xmat[cam].reshape(3, 3), data.geom_xpos,
+                                data.geom_xmat, data.light_xdir)  # fmt: skip
+            self._data = data
+        return self._data_views
 
     def light_direction(self, data: mujoco.MjData) -> np.ndarray:
         """World direction the light travels: the given one, else the model's first directional light."""
@@ -307,69 +365,22 @@ class RaycastCamera:
 
     def render(self, data: mujoco.MjData, out: np.ndarray | None = None) -> np.ndarray:
         """Cast and shade; returns a uint8 [H, W, 3] image (written into `out`, C-contiguous, when given)."""
-        self.cast(data)
-        rgb, expo, tmp = self._rgb, self._expo, self._tmp
-        np.minimum(self._dist, _FAR, out=self._dist32)  # finite, so that 0 * d stays 0 in clear water
-        column = self._geomid  # a miss (-1) takes the last, black column
-        if self.textures is not None:
-            column = self._column
-            self.textures.index(
-                data, self._geomid, self._dist32, data.cam_xpos[self.cam_id], self._vec, column
-            )
-        np.take(self._colour, column, axis=1, out=rgb)
-        if self.lighting == "mujoco":
-            rgb *= self._mj_lights.shade(data, self._rot, self._normal)
-            np.minimum(rgb, 255.0, out=rgb)  # OpenGL clamps the lit colour before fog
-        else:
-            rgb *= self._lambert(data)
-        if self.fog is not None:
-            self._apply_fog(rgb)
-        else:
-            # exp(-c d) (rows 0-2) and exp(-b d) (rows 3-5)
-            np.multiply(self._neg_coef, self._dist32, out=expo)
-            np.exp(expo, out=expo)
-            rgb *= expo[:3]
-            # + water * (1 - exp(-b d)), and +0.5 to round on the uint8 cast
-            np.multiply(expo[3:], self._water255, out=tmp)
-            rgb -= tmp
-            rgb += self._water_half
-            if self._clear_channel:  # b = 0 somewhere: a miss would come out black, but it is open water
-                np.copyto(rgb, self._water_half, where=self._geomid < 0)
+        shape = (self.height, self.width, 3)
+        if out is not None and (out.shape != shape or out.dtype != np.uint8 or not out.flags.c_contiguous):
+            raise ValueError(f"raycast render: out must be C-contiguous uint8 {shape}")
+        image = np.empty(shape, dtype=np.uint8) if out is None else out
+        k = self._cast_rays(data)
+        if self._light_fixed is None:  # lambert, a light on a moving body
+            np.negative(self.light_direction(data), out=self._fixed_towards[0])
+        noise = self._no_noise
         if self.noise_std > 0.0:
-            rgb += self.rng.normal(0.0, 255.0 * self.noise_std, size=rgb.shape).astype(np.float32)
-            np.maximum(rgb, 0.0, out=rgb)
-        np.minimum(rgb, 255.0, out=rgb)
-        image = np.empty((self.height, self.width, 3), dtype=np.uint8) if out is None else out
-        if out is not None and (
-            out.shape != image.shape or out.dtype != np.uint8 or not out.flags.c_contiguous
-        ):
-            raise ValueError(f"raycast render: out must be C-contiguous uint8 {(self.height, self.width, 3)}")
-        np.copyto(image.reshape(-1, 3).T, rgb, casting="unsafe")  # reshape of a C-contiguous array: a view
+            noise = self.rng.normal(0.0, 255.0 * self.noise_std, size=(3, self._dist.size)).astype(np.float32)
+        pnt, rot, xpos, xmat, light_xdir = self._views(data)
+        kernels.shade(
+            self._ray_idx, k, *self._merge_args, *self._shade_args, pnt, rot, xpos, xmat, light_xdir, noise,
+            image.reshape(-1, 3),
+        )  # fmt: skip
         return image
-
-    def _apply_fog(self, rgb: np.ndarray) -> None:
-        """OpenGL's linear fog on eye depth z: I = f J + (1 - f) water, f = clip((end - z) / (end - start)),
-        +0.5 to round on the uint8 cast."""
-        start, end = self.fog
-        f = self._expo[0]
-        np.multiply(self._dist32, self._eye_depth, out=f)  # z = d cos(angle to the view axis)
-        f -= end
-        f *= -1.0 / (end - start)
-        np.clip(f, 0.0, 1.0, out=f)
-        rgb -= self._water255
-        rgb *= f
-        rgb += self._water_half
-
-    def _lambert(self, data: mujoco.MjData) -> np.ndarray:
-        """ambient + (1 - ambient) * max(0, n . -l) per pixel [n] float32; unit normals keep it <= 1."""
-        shade = self._shade32
-        if self._light_fixed is None:
-            np.negative(self.light_direction(data), out=self._neg_light)
-        np.matmul(self._normal, self._neg_light, out=self._shade)
-        np.maximum(self._shade, 0.0, out=shade)
-        shade *= 1.0 - self.ambient
-        shade += self.ambient
-        return shade
 
 
 def _rgb(value, name: str) -> np.ndarray:

@@ -55,8 +55,7 @@ class _PlaneTexture(NamedTuple):
     offset: int  # colour-table column of its first texel
     scale: np.ndarray  # [2]: (u, v) per metre of the plane's local (x, y)
     shift: np.ndarray  # [2]: (u, v) at the plane's centre
-    size: np.ndarray  # [2, 1]: (W, H) texels, as the (u, v) rows of [2, n] arrays
-    top: np.ndarray  # [2, 1]: size - 1, the last texel
+    size: np.ndarray  # [2]: (W, H) texels
     width: int  # W: texels per row
 
 
@@ -68,7 +67,7 @@ class PlaneTextures:
     (floor(frac(v) H), floor(frac(u) W)) (matched to MuJoCo's renderer in tests). Samples are nearest-texel;
     OpenGL filters (so far texels blur to the mean there). Planes of size 0 or with texuniform keep the
     texture's mean colour. The texels are extra columns of the camera's colour table (`columns`, from
-    `offset` on); `index` turns per-pixel hit geoms into columns of that table.
+    `offset` on); `raycast_kernels.shade` samples them from `kernel_args`.
     """
 
     def __init__(self, model: mujoco.MjModel, geom_ids: np.ndarray, offset: int):
@@ -86,36 +85,24 @@ class PlaneTextures:
             h, w = texels.shape[:2]
             rx, ry = (float(v) for v in model.mat_texrepeat[mat])
             scale = np.array([rx / (2 * sx), -ry / (2 * sy)])  # (u, v) per metre of local (x, y)
-            wh = np.array([[w], [h]], dtype=np.float64)
-            self.entries.append(
-                _PlaneTexture(int(g), offset, scale, np.array([rx / 2, ry / 2]), wh, wh - 1.0, w)
-            )
+            wh = np.array([w, h], dtype=np.float64)
+            self.entries.append(_PlaneTexture(int(g), offset, scale, np.array([rx / 2, ry / 2]), wh, w))
             cols.append(texels.reshape(-1, 3) * _base_rgb(model, g))  # 0..255, row-major texels
             offset += h * w
         self.columns = np.concatenate(cols).T if cols else np.zeros((3, 0))
 
-    def index(self, data, geomid, dist, pnt, vec, out) -> None:
-        """Colour-table columns [n] int into `out`: `geomid` (a miss, -1, is the last column), or the sampled
-        texel's column where the ray hit a textured plane. `dist` must be finite (misses clamped far)."""
-        np.copyto(out, geomid)
-        out[geomid < 0] = self.miss
-        for g, offset, scale, shift, wh, top, w in self.entries:
-            mask = geomid == g
-            if not mask.any():
-                continue
-            rot = data.geom_xmat[g].reshape(3, 3)[:, :2] * scale  # world -> (u, v) per metre
-            origin = (pnt - data.geom_xpos[g]) @ rot + shift  # u = (x + sx) rx/2sx, v = (sy - y) ry/2sy
-            uv = rot.T @ vec.T  # [2, n]: pixels along the rows (long inner loops)
-            uv *= dist
-            uv += origin[:, None]
-            uv -= np.floor(uv)
-            uv *= wh
-            np.minimum(uv, top, out=uv)  # frac * size rounds up to size at most
-            cr = uv.astype(np.int64)
-            texel = cr[1] * w
-            texel += cr[0]
-            texel += offset
-            np.copyto(out, texel, where=mask)
+    def kernel_args(self) -> tuple:
+        """The entries as arrays for `raycast_kernels.shade`: geom ids [T], (u, v) scale and shift per metre
+        [T, 2], (W, H) [T, 2], W [T] and the first texel's colour-table column [T]."""
+        e = self.entries
+        return (
+            np.array([t.geom for t in e], dtype=np.int64),
+            np.array([t.scale for t in e], dtype=np.float64).reshape(-1, 2),
+            np.array([t.shift for t in e], dtype=np.float64).reshape(-1, 2),
+            np.array([t.size.ravel() for t in e], dtype=np.float64).reshape(-1, 2),
+            np.array([t.width for t in e], dtype=np.int64),
+            np.array([t.offset for t in e], dtype=np.int64),
+        )
 
 
 class MujocoLights:
@@ -143,20 +130,5 @@ class MujocoLights:
             ambient += model.light_ambient[i]
             diffuse.append(np.asarray(model.light_diffuse[i], dtype=np.float64))
             self.light_ids.append(i)
-        self.ambient = ambient.astype(np.float32)[:, None]  # [3, 1]
-        self.diffuse = np.array(diffuse, dtype=np.float32).reshape(-1, 3).T  # [3, L]
-        self._towards = np.empty((self.diffuse.shape[1], 3))  # unit vectors towards each light
-
-    def shade(self, data: mujoco.MjData, cam_rot: np.ndarray, normal: np.ndarray) -> np.ndarray:
-        """Light factor [3, n] float32 for unit normals [n, 3] (zero normals, i.e. misses, get ambient)."""
-        t = self._towards
-        k = 0
-        if self.headlight:
-            t[0] = cam_rot[:, 2]  # the camera looks along its -z: the headlight comes from +z
-            k = 1
-        t[k:] = -data.light_xdir[self.light_ids]
-        nl = (normal @ t.T).astype(np.float32)  # [n, L]
-        np.maximum(nl, 0.0, out=nl)
-        out = self.diffuse @ nl.T
-        out += self.ambient
-        return out
+        self.ambient = ambient.astype(np.float32)  # [3]
+        self.diffuse = np.ascontiguousarray(np.array(diffuse, dtype=np.float32).reshape(-1, 3).T)  # [3, L]

@@ -384,6 +384,37 @@ def test_flat_scene_hits_equal_mj_multiray_on_the_full_model(scene):
     data.mocap_pos[1] = [-37.0, 0.0, 2.0]
 
 
+def test_closed_form_planes_equal_mj_multiray():
+    """Planes are met in closed form (no mj_multiRay): finite half-sizes, a tilted plane and the back face
+    (MuJoCo's planes are one-sided) give the same hits as mj_multiRay on the full model, from above, from
+    below and from beside a box standing on the floor."""
+    xml = """<mujoco><worldbody>
+      <geom name="floor" type="plane" size="6 4 0.1" rgba="0.6 0.5 0.3 1"/>
+      <geom name="ramp" type="plane" size="2 2 0.1" pos="3 0 1" euler="0 30 0" rgba="0.2 0.6 0.2 1"/>
+      <geom name="post" type="box" size="0.3 0.3 1" pos="-2 1 1" rgba="0.9 0.1 0.1 1"/>
+      <body name="cam" mocap="true" pos="0 0 5"><camera name="c" fovy="100"/></body>
+    </worldbody></mujoco>"""
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    closed = RaycastCamera(model, "c", 24)
+    full = RaycastCamera(model, "c", 24, flatten=False)
+    assert closed.flat is not None and list(closed._planes) == [_geom(model, "floor"), _geom(model, "ramp")]
+    seen = set()
+    for pos, euler in [((0, 0, 5), (0, 0, 0)), ((0, 0, -3), (180, 0, 0)), ((-6, 3, 1.5), (70, 0, -120)),
+                       ((5, -2, 3), (40, 20, 60)), ((0, 0, 0.5), (90, 0, 0))]:  # fmt: skip
+        quat = np.empty(4)
+        mujoco.mju_euler2Quat(quat, np.deg2rad(euler), "xyz")
+        data.mocap_pos[0], data.mocap_quat[0] = pos, quat
+        mujoco.mj_forward(model, data)
+        a, b = closed.cast(data).copy(), full.cast(data).copy()
+        np.testing.assert_array_equal(a, b)
+        np.testing.assert_allclose(closed.depth, full.depth, rtol=1e-12)
+        np.testing.assert_array_equal(closed.render(data), full.render(data))
+        seen |= set(np.unique(a).tolist())
+    # every surface and open water (past the finite floor, and the floor's back from below) were in view
+    assert seen == {-1, _geom(model, "floor"), _geom(model, "ramp"), _geom(model, "post")}
+
+
 # ---- the real task (auv_torchrl.sim) ----------------------------------------------------------------
 
 

@@ -162,27 +162,42 @@ def _bench_task(size: int, n_poses: int, reps: int, seed: int) -> dict:
             RaycastCamera(model, c, size, cfg.env.camera.fovy, b, **opts)
             for c, b in zip(task.camera_names, bodies, strict=True)
         ]
+        for cam in rays:
+            cam.render(data)  # compiles (or loads) the kernels outside the timing
         out = np.zeros((n, size, size, 3), np.uint8)
         every = np.ones(n, dtype=bool)
-        t_gl = t_ray = t_cast = 0.0
+        # the poses, as MuJoCo states: each backend then renders all of them in turn, twice (GL, ray, GL,
+        # ray), so that neither is timed on caches the other has just filled (llvmpipe's are large)
+        spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        states = []
         for a in acts:
             if env_gl.step(a).last():
                 env_gl.reset()
-            task._cams.render(physics, out, every)  # warm
-            t0 = time.perf_counter()
-            for _ in range(reps):
-                task._cams.render(physics, out, every)
-            t1 = time.perf_counter()
-            for _ in range(reps):
-                for cam in rays:
-                    cam.render(data)
-            t2 = time.perf_counter()
-            for _ in range(reps):
-                for cam in rays:
-                    cam.cast(data)
-            t3 = time.perf_counter()
-            t_gl, t_ray, t_cast = t_gl + t1 - t0, t_ray + t2 - t1, t_cast + t3 - t2
-        images = n_poses * reps * n
+            states.append(np.empty(mujoco.mj_stateSize(model, spec)))
+            mujoco.mj_getState(model, data, states[-1], spec)
+        t_gl = t_ray = t_cast = 0.0
+        for _ in range(2):
+            for state in states:
+                mujoco.mj_setState(model, data, state, spec)
+                mujoco.mj_forward(model, data)
+                task._cams.render(physics, out, every)  # warm
+                t0 = time.perf_counter()
+                for _ in range(reps):
+                    task._cams.render(physics, out, every)
+                t_gl += time.perf_counter() - t0
+            for state in states:
+                mujoco.mj_setState(model, data, state, spec)
+                mujoco.mj_forward(model, data)
+                t0 = time.perf_counter()
+                for _ in range(reps):
+                    for cam in rays:
+                        cam.render(data)
+                t1 = time.perf_counter()
+                for _ in range(reps):
+                    for cam in rays:
+                        cam.cast(data)
+                t_ray, t_cast = t_ray + t1 - t0, t_cast + time.perf_counter() - t1
+        images = 2 * n_poses * reps * n
         # per env step (3 AUVs, physics + cameras), the two backends stepped alternately with the same actions
         s_gl = s_ray = 0.0
         env_gl.reset()
@@ -222,6 +237,7 @@ def _bench_demo(size: int, n_poses: int, reps: int, seed: int) -> dict:
     ray = RaycastCamera(
         model, "cam0", size, exclude_body_id=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "auv0")
     )
+    ray.render(data)  # compiles (or loads) the kernels outside the timing
     t_gl = t_ray = t_cast = 0.0
     try:
         for pos, quat in random_poses(np.random.default_rng(seed), n_poses):

@@ -91,6 +91,12 @@ def make_collector(cfg: DictConfig, actor, cfg_container: dict, frames_done: int
     return coll
 
 
+def _start_collector(cfg: DictConfig, actor, cfg_container: dict, frames_done: int):
+    """A collector (`make_collector`), its iterator and its worker pids (none for an in-process one)."""
+    coll = make_collector(cfg, actor, cfg_container, frames_done)
+    return coll, iter(coll), [p.pid for p in getattr(coll, "procs", [])]
+
+
 class _EnvFn:
     """Picklable env factory of a collector worker."""
 
@@ -230,12 +236,9 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
     warmup_updates = int(cfg.algo.get("critic_warmup_updates", 0))
     clock = PhaseClock()
     try:
+        state_pids = []
         if state["frames"] < total:
-            collector = make_collector(cfg, agents.actor, cfg_container, state["frames"])
-            it = iter(collector)
-            state_pids = [p.pid for p in getattr(collector, "procs", [])]
-        else:
-            state_pids = []
+            collector, it, state_pids = _start_collector(cfg, agents.actor, cfg_container, state["frames"])
         while state["frames"] < total:
             try:
                 batch = next(it)
@@ -244,9 +247,9 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
                     break
                 _shutdown(collector)
                 collector = None
-                collector = make_collector(cfg, agents.actor, cfg_container, state["frames"])
-                it = iter(collector)
-                state_pids = [p.pid for p in getattr(collector, "procs", [])]
+                collector, it, state_pids = _start_collector(
+                    cfg, agents.actor, cfg_container, state["frames"]
+                )
                 continue
             except Exception as exc:
                 raise _worker_error(state_pids, exc) from None

@@ -90,9 +90,10 @@ class FlatScene:
     solids sit in the world body, and before each cast only those whose bounding sphere meets the camera's
     view frustum within the cutoff, and that some ray may meet, are kept: `raycast_kernels.prepare` picks
     them, copies their world poses, and when the set changes puts their rows (type, size, bounding box,
-    radius) first and cuts the world body's geom count to them. No ray leaves the frustum, so the hits equal mj_multiRay on the full
-    model (tested). An infinite plane in group 5 (never cast against, never kept) holds the world body's
-    bounding box unbounded. Planes are not copied: the camera meets them in closed form.
+    radius) first and cuts the world body's geom count to them. No ray leaves the frustum, so the hits equal
+    mj_multiRay on the full model (tested). An infinite plane in group 5 (never cast against, never kept)
+    holds the world body's bounding box unbounded. Planes are not copied: the camera meets them in closed
+    form.
     """
 
     def __init__(self, model: mujoco.MjModel, geom_ids: np.ndarray):
@@ -134,14 +135,14 @@ class RaycastCamera:
     After each `render` (or `cast`), `geom_ids` [H, W] int32 holds the hit geom per pixel (-1: miss) and
     `depth` [H, W] the distance along each ray (inf: miss). `exclude_body_id` is the AUV's own body: its geoms
     are never hit (mj_multiRay bodyexclude). A hit beyond `max_distance` (default: `visibility()`, where the
-    water hides a surface to half a grey level) counts as a miss. With `flatten` (default) planes are met in closed form and
-    the other rays go into a `FlatScene` copy of the hittable solids; with `cull` (default) only the solids in
-    the view frustum, and only the rays that may meet one of them before their plane hit (bounding sphere,
-    then bounding box), are cast: the same hits, several times faster. Without `flatten` (or with geom
-    types the copy does not support) every ray goes to mj_multiRay on the full model. Geom visibility
-    (group, rgba alpha) and sizes are read once, at construction. `noise_std` (0..1
-    intensity units) adds Gaussian sensor noise from a numpy Generator seeded by `seed` (`reseed` resets it);
-    it is 0 by default, and then a render is a pure function of the state.
+    water hides a surface to half a grey level) counts as a miss. With `flatten` (default) planes are met in
+    closed form and the other rays go into a `FlatScene` copy of the hittable solids; with `cull` (default)
+    only the solids in the view frustum, and only the rays that may meet one of them before their plane hit
+    (bounding sphere, then bounding box), are cast: the same hits, several times faster. Without `flatten`
+    (or with geom types the copy does not support) every ray goes to mj_multiRay on the full model. Geom
+    visibility (group, rgba alpha) and sizes are read once, at construction. `noise_std` (0..1 intensity
+    units) adds Gaussian sensor noise from a numpy Generator seeded by `seed` (`reseed` resets it); it is 0
+    by default, and then a render is a pure function of the state.
     """
 
     def __init__(

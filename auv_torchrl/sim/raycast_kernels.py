@@ -225,7 +225,8 @@ def _tangent_span(offset, depth, r):
 def _box_hit(dx, dy, dz, s, j, box_p, box_axes, solid_aabb, limit) -> bool:
     """Whether the ray (camera-frame direction d) enters kept solid s's bounding box (the camera at box_p[s]
     and its axes box_axes[s] in the box's frame, half-sizes solid_aabb[j, 3:]) before `limit`; a margin of
-    1e-9 m keeps grazing rays. Scalars and indices, not array views: a view per call costs more than the test."""
+    1e-9 m keeps grazing rays. Scalars and indices, not array views: a view per call costs more than the
+    test."""
     t_in, t_out = 0.0, limit
     for a in range(3):
         lv = box_axes[s, a, 0] * dx + box_axes[s, a, 1] * dy + box_axes[s, a, 2] * dz
@@ -264,13 +265,14 @@ def merge(ray_idx, k, sub_geom, sub_dist, sub_normal, to_full, max_distance, geo
 
 @njit(cache=True, nogil=True)
 def shade(
-    ray_idx, k, sub_geom, sub_dist, sub_normal, to_full, max_distance, geomid, dist, normal, dirs_cam, colour, plane_slot, tex_geom, tex_scale, tex_shift, tex_wh, tex_w,
-    tex_offset, headlight, light_ids, fixed_towards, light_ambient, light_diffuse, clamp_lit, fog, eye_depth,
-    neg_coef, water255, water_half, pnt, rot, geom_xpos, geom_xmat, light_xdir, noise, image,
+    ray_idx, k, sub_geom, sub_dist, sub_normal, to_full, max_distance, geomid, dist, normal, dirs_cam,
+    colour, plane_slot, tex_geom, tex_scale, tex_shift, tex_wh, tex_w, tex_offset, headlight, light_ids,
+    fixed_towards, light_ambient, light_diffuse, clamp_lit, fog, eye_depth, neg_coef, water255, water_half,
+    pnt, rot, geom_xpos, geom_xmat, light_xdir, noise, image,
 ):  # fmt: skip
-    """uint8 pixels into `image` [n, 3]: colour [C, 3] (the texel on a textured plane) x lights, then the water:
-    OpenGL's fog when `fog` holds (start, end), else exp(-c d) and backscatter (`neg_coef` = -(c, b)). A
-    miss is the water colour. Lights, in `light_diffuse`'s column order: the headlight (along the camera's
+    """uint8 pixels into `image` [n, 3]: colour [C, 3] (the texel on a textured plane) x lights, then the
+    water: OpenGL's fog when `fog` holds (start, end), else exp(-c d) and backscatter (`neg_coef` = -(c,
+    b)). A miss is the water colour. Lights, in `light_diffuse`'s column order: the headlight (along the camera's
     view), the directional lights `light_ids`, then `fixed_towards` (unit vectors towards the light). A
     plane's normal is its z axis (`plane_slot[g]` >= 0 for a plane geom g), a solid's comes from `normal`.
     `noise` [3, n] (or [3, 0]) is added before the final clamp. It first merges the solids' hits (`merge`:

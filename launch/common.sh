@@ -64,10 +64,11 @@ esac
 # parallel_train: stdin lines "SUBDIR OVERRIDE...": one plain auv-train per line, AUV_N_JOBS at once, in
 # $SWEEP_DIR/train/SUBDIR (log beside it). LAUNCHER=local_parallel trains this way because torchrl's worker
 # processes cannot start inside joblib's loky workers. Overrides are split on spaces (xargs quoting).
+# Trailing blanks are cut first: xargs -L joins a line that ends in one with the next.
 parallel_train() {
   mkdir -p "$SWEEP_DIR/train"
   export BIN SWEEP_DIR
-  xargs -r -P "${AUV_N_JOBS:-2}" -L 1 bash -c 'sub="$1"; shift
+  sed 's/[[:space:]]*$//' | xargs -r -P "${AUV_N_JOBS:-2}" -L 1 bash -c 'sub="$1"; shift
     "$BIN/auv-train" "$@" "hydra.run.dir=$SWEEP_DIR/train/$sub" > "$SWEEP_DIR/train/$sub.log" 2>&1 \
       || { echo "launch: training job $sub failed (see $SWEEP_DIR/train/$sub.log)" >&2; exit 1; }' _
 }

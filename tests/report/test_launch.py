@@ -147,6 +147,31 @@ def test_job_config_prefers_the_runs_own_config(tmp_path):
     assert r.stdout == "1.0\n", r.stderr
 
 
+def test_parallel_train_runs_one_job_per_line_even_with_trailing_blanks(tmp_path):
+    """`make sweep`'s default launcher: each stdin line is one auv-train job in its own dir. table1.sh ends a
+    line with a blank when no extra overrides are given, and xargs -L joins such a line with the next."""
+    import sys
+
+    sweep = tmp_path / "sweep"
+    lines = "a --cfg job seed=3 \nb --cfg job seed=4 current.intensity=0.75\t\n"
+    r = subprocess.run(
+        ["bash", "-c", f'source "{REPO}/launch/common.sh"; printf "{lines}" | parallel_train'],
+        env={
+            "PATH": "/usr/bin:/bin",
+            "BIN": str(Path(sys.executable).parent),
+            "SWEEP_DIR": str(sweep),
+            "AUV_N_JOBS": "2",
+            "MUJOCO_GL": "egl",
+        },  # fmt: skip
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, r.stderr + (sweep / "train" / "a.log").read_text()
+    for job, seed, intensity in (("a", 3, 0.5), ("b", 4, 0.75)):  # auv-train --cfg job: print and exit
+        cfg = yaml.safe_load((sweep / "train" / f"{job}.log").read_text())
+        assert cfg["seed"] == seed and cfg["current"]["intensity"] == intensity
+
+
 def test_eval_all_with_nothing_to_do_succeeds(tmp_path):
     """A rerun whose evaluations all exist hands eval_all no line: nothing runs, nothing fails."""
     import sys

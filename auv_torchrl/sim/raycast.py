@@ -20,13 +20,14 @@ import numpy as np
 
 from auv_torchrl.errors import ConfigError
 from auv_torchrl.sim import raycast_kernels as kernels
+from auv_torchrl.sim.entities import WATER_RGB
 from auv_torchrl.sim.raycast_shading import MujocoLights, PlaneTextures, geom_colours
 
 # Turbid coastal water (a dark object fades out over ~10-15 m, like the env's OpenGL fog), per metre, (R, G, B):
 # red is absorbed ~3x faster than green-blue. The water colour is the env's fog colour.
 DEFAULT_ATTENUATION = (0.40, 0.14, 0.12)
 DEFAULT_BACKSCATTER = (0.14, 0.14, 0.14)
-DEFAULT_WATER_RGB = (0.06, 0.22, 0.26)
+DEFAULT_WATER_RGB = WATER_RGB
 # MuJoCo's default visible groups (mjvOption.geomgroup): 0, 1 and 2.
 DEFAULT_GEOMGROUP = (1, 1, 1, 0, 0, 0)
 

@@ -3,7 +3,8 @@ hits, and the shading. MuJoCo's `mj_multiRay` still casts every ray that can rea
 (`auv_torchrl.sim.raycast`); the planes are met in closed form as MuJoCo's ray_plane does (one-sided, within
 the half-sizes when they are positive), and a ray whose only possible hit is a plane is not cast.
 
-Shading follows the numpy formulas of docs/CAMERA.md in float32, in the same order of operations.
+Shading follows the formulas of docs/CAMERA.md in float32, in the order of operations of the numpy camera
+these loops replaced (the task's images are bit-identical to its).
 """
 
 from __future__ import annotations

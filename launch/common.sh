@@ -131,7 +131,8 @@ eval_all() {
   # torch's threads per evaluation: the cores shared out (two 2-thread evaluations side by side on 2 cores
   # spin on each other: 1803 s for 150 episodes against 202 s with one thread each, docs/PERFORMANCE.md)
   export OMP_NUM_THREADS="${OMP_NUM_THREADS:-$(( cores > jobs ? cores / jobs : 1 ))}"
-  xargs -r -P "$jobs" -L 1 bash -c 'set -euo pipefail; log="${3%.json}.log"; mkdir -p "$(dirname "$3")"
+  sed 's/[[:space:]]*$//' | xargs -r -P "$jobs" -L 1 bash -c 'set -euo pipefail; log="${3%.json}.log"
+    mkdir -p "$(dirname "$3")"
     if eval_checkpoint "$@" > "$log" 2>&1; then tail -n 8 "$log"
     else echo "launch: evaluation of $1 at $2 m/s failed (see $log)" >&2; exit 1; fi' _
 }

@@ -244,9 +244,9 @@ class RaycastCamera:
         self._no_noise = np.empty((3, 0), dtype=f32)
         self._no_ids = np.empty(0, dtype=np.int32)
         self._tex = (self.textures or PlaneTextures(model, visible[:0], 0)).kernel_args()
-        # a light fixed in the world (or given) is read once; one on a moving body at every render
+        # lambert: a light fixed in the world (or given) is read once; one on a moving body at every render
         self._neg_light = np.array([0.0, 0.0, 1.0])
-        self._light_fixed = True
+        self._light_moves = False
         if self._light_dir is not None:
             self._neg_light = -self._light_dir
         elif self._light_id >= 0:
@@ -254,7 +254,7 @@ class RaycastCamera:
             if model.light_bodyid[lid] == 0 and model.light_mode[lid] == mujoco.mjtCamLight.mjCAMLIGHT_FIXED:
                 self._neg_light = -_unit(model.light_dir[lid])
             else:
-                self._light_fixed = None
+                self._light_moves = lighting == "lambert"  # MuJoCo's lights are read per render anyway
         if lighting == "mujoco":
             lights = self._mj_lights
             self._ambient, self._diffuse = lights.ambient, lights.diffuse
@@ -281,9 +281,7 @@ class RaycastCamera:
                 self._keep, self._ray_idx, self._sub_vec, *flat.kernel_args(),
             )  # fmt: skip
         self._shade_args = (
-            self._dirs_cam, self._colour, plane_slot, *self._tex,
-            self._headlight,
-            self._light_ids, self._fixed_towards, self._ambient, self._diffuse, lighting == "mujoco",
+            self._dirs_cam, self._colour, plane_slot, *self._tex, self._headlight, self._light_ids, self._fixed_towards, self._ambient, self._diffuse, lighting == "mujoco",
             self._fog, self._eye_depth, self._neg_coef, self._water255, self._water_half,
         )  # fmt: skip
 
@@ -372,7 +370,7 @@ class RaycastCamera:
             raise ValueError(f"raycast render: out must be C-contiguous uint8 {shape}")
         image = np.empty(shape, dtype=np.uint8) if out is None else out
         k = self._cast_rays(data)
-        if self._light_fixed is None:  # lambert, a light on a moving body
+        if self._light_moves:
             np.negative(self.light_direction(data), out=self._fixed_towards[0])
         noise = self._no_noise
         if self.noise_std > 0.0:

@@ -415,6 +415,26 @@ def test_closed_form_planes_equal_mj_multiray():
     assert seen == {-1, _geom(model, "floor"), _geom(model, "ramp"), _geom(model, "post")}
 
 
+def test_a_directional_light_on_a_moving_body_follows_it_in_both_lightings():
+    """A directional light carried by a moving body is read at every render, with MuJoCo's lights and with
+    Lambert: turning the body from lighting the floor head-on to grazing it darkens the floor."""
+    xml = """<mujoco><visual><headlight active="0" ambient="0 0 0"/></visual><worldbody>
+      <geom name="floor" type="plane" size="0 0 0.1" rgba="0.8 0.8 0.8 1"/>
+      <body name="lamp" mocap="true" pos="0 0 4"><light directional="true" dir="0 0 -1" diffuse="1 1 1"/></body>
+      <camera name="c" pos="0 0 3" fovy="60"/>
+    </worldbody></mujoco>"""
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    for lighting in ("mujoco", "lambert"):
+        cam = RaycastCamera(model, "c", 8, lighting=lighting, attenuation=0.0, backscatter=0.0)
+        mean = []
+        for quat in ([1.0, 0, 0, 0], [np.cos(0.6), np.sin(0.6), 0, 0]):  # straight down, then 69 deg off
+            data.mocap_quat[0] = quat
+            mujoco.mj_forward(model, data)
+            mean.append(cam.render(data).astype(float).mean())
+        assert mean[1] < 0.6 * mean[0], (lighting, mean)
+
+
 # ---- the real task (auv_torchrl.sim) ----------------------------------------------------------------
 
 

@@ -42,19 +42,7 @@ def prepare(
     local = np.empty((n_planes, 3))
     axes = np.empty((n_planes, 3, 3))
     for p in range(n_planes):
-        g = plane_ids[p]
-        for a in range(3):
-            local[p, a] = (
-                geom_xmat[g, a] * (pnt[0] - geom_xpos[g, 0])
-                + geom_xmat[g, 3 + a] * (pnt[1] - geom_xpos[g, 1])
-                + geom_xmat[g, 6 + a] * (pnt[2] - geom_xpos[g, 2])
-            )
-            for b in range(3):
-                axes[p, a, b] = (
-                    geom_xmat[g, a] * rot[0, b]
-                    + geom_xmat[g, 3 + a] * rot[1, b]
-                    + geom_xmat[g, 6 + a] * rot[2, b]
-                )
+        _camera_in_frame(geom_xpos, geom_xmat, plane_ids[p], pnt, rot, local, axes, p)
     for i in range(n):
         dx, dy, dz = dirs_cam[i, 0], dirs_cam[i, 1], dirs_cam[i, 2]
         best, hit = np.inf, -1
@@ -103,18 +91,10 @@ def prepare(
                 continue
         keep[n_keep] = j
         cam_q[n_keep, 0], cam_q[n_keep, 1], cam_q[n_keep, 2] = q0, q1, q2
+        _camera_in_frame(geom_xpos, geom_xmat, g, pnt, rot, box_p, box_axes, n_keep)
         for a in range(3):
             flat_xpos[n_keep, a] = geom_xpos[g, a]
-            box_p[n_keep, a] = (
-                -(geom_xmat[g, a] * rel0 + geom_xmat[g, 3 + a] * rel1 + geom_xmat[g, 6 + a] * rel2)
-                - solid_aabb[j, a]
-            )
-            for b in range(3):
-                box_axes[n_keep, a, b] = (
-                    geom_xmat[g, a] * rot[0, b]
-                    + geom_xmat[g, 3 + a] * rot[1, b]
-                    + geom_xmat[g, 6 + a] * rot[2, b]
-                )
+            box_p[n_keep, a] -= solid_aabb[j, a]  # the box's centre in the geom's frame
         for a in range(9):
             flat_xmat[n_keep, a] = geom_xmat[g, a]
         n_keep += 1
@@ -186,6 +166,24 @@ def _set_rows(keep, k, solid_ids, last_keep, rows_type, rows_size, rows_aabb, ro
         last_keep[s] = j
     last_keep[-1] = k
     flat_body_geomnum[0] = k
+
+
+@njit(cache=True, nogil=True)
+def _camera_in_frame(geom_xpos, geom_xmat, g, pnt, rot, p_out, axes_out, row):
+    """Geom g's frame R (row-major geom_xmat): the camera's position R^T (pnt - pos) into p_out[row] and its
+    axes R^T R_cam into axes_out[row]."""
+    for a in range(3):
+        p_out[row, a] = (
+            geom_xmat[g, a] * (pnt[0] - geom_xpos[g, 0])
+            + geom_xmat[g, 3 + a] * (pnt[1] - geom_xpos[g, 1])
+            + geom_xmat[g, 6 + a] * (pnt[2] - geom_xpos[g, 2])
+        )
+        for b in range(3):
+            axes_out[row, a, b] = (
+                geom_xmat[g, a] * rot[0, b]
+                + geom_xmat[g, 3 + a] * rot[1, b]
+                + geom_xmat[g, 6 + a] * rot[2, b]
+            )
 
 
 @njit(cache=True, nogil=True)
@@ -267,7 +265,7 @@ def merge(ray_idx, k, sub_geom, sub_dist, sub_normal, to_full, max_distance, geo
 @njit(cache=True, nogil=True)
 def shade(
     ray_idx, k, sub_geom, sub_dist, sub_normal, to_full, max_distance, geomid, dist, normal, dirs_cam,
-    colour, plane_slot, tex_geom, tex_scale, tex_shift, tex_wh, tex_w, tex_offset, headlight, light_ids,
+    colour, plane_slot, plane_ids, tex_geom, tex_scale, tex_shift, tex_wh, tex_w, tex_offset, headlight, light_ids,
     fixed_towards, light_ambient, light_diffuse, clamp_lit, fog, eye_depth, neg_coef, water255, water_half,
     pnt, rot, geom_xpos, geom_xmat, light_xdir, noise, image,
 ):  # fmt: skip
@@ -275,7 +273,8 @@ def shade(
     water: OpenGL's fog when `fog` holds (start, end), else exp(-c d) and backscatter (`neg_coef` = -(c,
     b)). A miss is the water colour. Lights, in `light_diffuse`'s column order: the headlight (along the camera's
     view), the directional lights `light_ids`, then `fixed_towards` (unit vectors towards the light). A
-    plane's normal is its z axis (`plane_slot[g]` >= 0 for a plane geom g), a solid's comes from `normal`.
+    plane's normal is its z axis (geom g = plane_ids[plane_slot[g]]; -1 for a solid), a solid's comes from
+    `normal`.
     `noise` [3, n] (or [3, 0]) is added before the final clamp. It first merges the solids' hits (`merge`:
     its arguments come first), so that a render makes one call here."""
     merge(ray_idx, k, sub_geom, sub_dist, sub_normal, to_full, max_distance, geomid, dist, normal)
@@ -298,14 +297,11 @@ def shade(
     nl = np.empty(n_lights, dtype=np.float32)
     zero, one, top = f32(0.0), f32(1.0), f32(255.0)
     # the light factor per channel of each geom that is a plane (one normal for all its pixels)
-    n_planes = 0
-    for g in range(plane_slot.shape[0]):
-        n_planes = max(n_planes, plane_slot[g] + 1)
-    plane_lit = np.empty((n_planes, 3), dtype=np.float32)
-    for g in range(plane_slot.shape[0]):
-        if plane_slot[g] >= 0:
-            _lights(geom_xmat[g, 2], geom_xmat[g, 5], geom_xmat[g, 8], towards, nl, light_ambient,
-                    light_diffuse, plane_lit, plane_slot[g])  # fmt: skip
+    plane_lit = np.empty((plane_ids.shape[0], 3), dtype=np.float32)
+    for p in range(plane_ids.shape[0]):
+        g = plane_ids[p]
+        _lights(geom_xmat[g, 2], geom_xmat[g, 5], geom_xmat[g, 8], towards, nl, light_ambient, light_diffuse,
+                plane_lit, p)  # fmt: skip
     # texture maps from camera-frame rays: (u, v) = M (d dist) + O, M = (R[:, :2] scale)^T R_cam,
     # O = (R[:, :2] scale)^T (pnt - pos) + shift
     n_tex = tex_geom.shape[0]

@@ -61,14 +61,17 @@ case "$LAUNCHER" in  # the hydra/launcher choice; basic is Hydra's sequential de
   *) echo "launch: unknown LAUNCHER=$LAUNCHER (basic | local_parallel | slurm)" >&2; exit 2 ;;
 esac
 
+# each_line N CMD...: CMD with each stdin line's words appended, N at once, none for no input. Trailing blanks
+# are cut first: xargs -L joins a line that ends in one with the next.
+each_line() { local n="$1"; shift; sed 's/[[:space:]]*$//' | xargs -r -P "$n" -L 1 "$@"; }
+
 # parallel_train: stdin lines "SUBDIR OVERRIDE...": one plain auv-train per line, AUV_N_JOBS at once, in
 # $SWEEP_DIR/train/SUBDIR (log beside it). LAUNCHER=local_parallel trains this way because torchrl's worker
 # processes cannot start inside joblib's loky workers. Overrides are split on spaces (xargs quoting).
-# Trailing blanks are cut first: xargs -L joins a line that ends in one with the next.
 parallel_train() {
   mkdir -p "$SWEEP_DIR/train"
   export BIN SWEEP_DIR
-  sed 's/[[:space:]]*$//' | xargs -r -P "${AUV_N_JOBS:-2}" -L 1 bash -c 'sub="$1"; shift
+  each_line "${AUV_N_JOBS:-2}" bash -c 'sub="$1"; shift
     "$BIN/auv-train" "$@" "hydra.run.dir=$SWEEP_DIR/train/$sub" > "$SWEEP_DIR/train/$sub.log" 2>&1 \
       || { echo "launch: training job $sub failed (see $SWEEP_DIR/train/$sub.log)" >&2; exit 1; }' _
 }
@@ -131,7 +134,7 @@ eval_all() {
   # torch's threads per evaluation: the cores shared out (two 2-thread evaluations side by side on 2 cores
   # spin on each other: 1803 s for 150 episodes against 202 s with one thread each, docs/PERFORMANCE.md)
   export OMP_NUM_THREADS="${OMP_NUM_THREADS:-$(( cores > jobs ? cores / jobs : 1 ))}"
-  sed 's/[[:space:]]*$//' | xargs -r -P "$jobs" -L 1 bash -c 'set -euo pipefail; log="${3%.json}.log"
+  each_line "$jobs" bash -c 'set -euo pipefail; log="${3%.json}.log"
     mkdir -p "$(dirname "$3")"
     if eval_checkpoint "$@" > "$log" 2>&1; then tail -n 8 "$log"
     else echo "launch: evaluation of $1 at $2 m/s failed (see $log)" >&2; exit 1; fi' _

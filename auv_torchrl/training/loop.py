@@ -58,7 +58,7 @@ def collector_stage(cfg: DictConfig, cfg_container: dict, frames_done: int) -> t
     """The workers' config and the frame count their collector stops at: the start stage
     (collector.start_intensity, until collector.start_frames) while frames_done is below it, else the run's."""
     c = cfg.collector
-    start = int(c.get("start_frames", 0))
+    start = int(c.start_frames)
     if frames_done >= start:
         return cfg_container, int(c.total_frames)
     current = {**cfg_container["current"], "intensity": float(c.start_intensity), "intensity_range": None}
@@ -75,7 +75,7 @@ def make_collector(cfg: DictConfig, actor, cfg_container: dict, frames_done: int
         total_frames=remaining,
         init_random_frames=random_left or None,
     )
-    sync = bool(c.get("sync", True))
+    sync = bool(c.sync)
     if int(c.num_workers) == 1 and sync:
         coll = Collector(env_factory(cfg_container), actor, **kw)
     else:
@@ -233,7 +233,7 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
     metrics: dict = {}
     updates_per_batch = int(cfg.algo.updates_per_batch)
     # algo.critic_warmup_updates: the run's first updates train the critics only (a warm start's new setting)
-    warmup_updates = int(cfg.algo.get("critic_warmup_updates", 0))
+    warmup_updates = int(cfg.algo.critic_warmup_updates)
     clock = PhaseClock()
     try:
         state_pids = []

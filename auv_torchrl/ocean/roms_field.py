@@ -18,6 +18,7 @@ import math
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from auv_torchrl.errors import ConfigError, OceanDataError, OutOfDomainError
 from auv_torchrl.ocean.field import Box, CurrentField
@@ -149,6 +150,7 @@ class RomsCurrent(CurrentField):
         self._iz = (NZ - 1) / self._lz[-1]
         self._lnz0 = math.log(z0)
         self._z0 = z0
+        self._map = np.array([self._ox, self._oy, self._ix, self._iy, self._iz, self._lnz0, z0])
         self._max = np.array([NXY - 1, NXY - 1, NZ - 1], dtype=np.float64)
         self._strides = np.array([1, NXY, NXY * NXY], dtype=np.intp)
         corners = np.array([[i & 1, (i >> 1) & 1, (i >> 2) & 1] for i in range(8)])
@@ -212,51 +214,15 @@ class RomsCurrent(CurrentField):
         return self._interp(t, points, self.scale)
 
     def _interp(self, t: float, points: np.ndarray, scale: float) -> np.ndarray:
-        """4-D linear interpolation. For a few points (the simulator's 3): plain Python for each point's
-        cell and its 16 monomials (1, a, b, c, ab, ac, bc, abc at two times), one gather of the cells'
-        precomputed trilinear coefficients and one matmul; numpy throughout for many points."""
+        """4-D linear interpolation. For a few points (the simulator's 3): one compiled pass over the points
+        (`_query_few`); numpy throughout for many points."""
         k, ft = self._time(t)
-        n = len(points)
-        if n > 16:
-            return scale * self._interp_many(k, ft, np.asarray(points, dtype=np.float64))
-        ox, oy, ix, iy, iz, lz0, z0 = self._ox, self._oy, self._ix, self._iy, self._iz, self._lnz0, self._z0
-        mx, mz, sy = NXY - 1.0, NZ - 1.0, NXY * NXY
-        b_t = k * self._tstride
-        f0, f1 = (1.0 - ft) * scale, ft * scale
-        log = math.log
-        idx: list[int] = []
-        ws: list[float] = []
-        for x, y, z in np.asarray(points, dtype=np.float64).tolist():
-            qx = (x - ox) * ix
-            qx = 0.0 if qx < 0.0 else (mx if qx > mx else qx)
-            qy = (y - oy) * iy
-            qy = 0.0 if qy < 0.0 else (mx if qy > mx else qy)
-            qz = (log(z if z > z0 else z0) - lz0) * iz
-            qz = mz if qz > mz else qz
-            i, j, m = int(qx), int(qy), int(qz)  # the last node's cell is padding (zero slopes)
-            a, b, c = qx - i, qy - j, qz - m
-            idx.append(b_t + i + NXY * j + sy * m)
-            ab, ac, bc = a * b, a * c, b * c
-            abc = ab * c
-            ws += (
-                f0,
-                a * f0,
-                b * f0,
-                c * f0,
-                ab * f0,
-                ac * f0,
-                bc * f0,
-                abc * f0,
-                f1,
-                a * f1,
-                b * f1,
-                c * f1,
-                ab * f1,
-                ac * f1,
-                bc * f1,
-                abc * f1,
-            )
-        return np.matmul(np.array(ws).reshape(n, 1, 16), self._pairs.take(idx, 0)).reshape(n, 3)
+        p = np.ascontiguousarray(points, dtype=np.float64)
+        if len(p) > 16:
+            return scale * self._interp_many(k, ft, p)
+        out = np.empty((len(p), 3))
+        _query_few(p, k * self._tstride, (1.0 - ft) * scale, ft * scale, self._map, self._pairs, out)
+        return out
 
     def _native_at_times(self, times: np.ndarray, points: np.ndarray) -> np.ndarray:
         kf = [self._time(float(t)) for t in times]
@@ -279,6 +245,34 @@ class RomsCurrent(CurrentField):
         ft = np.asarray(ft, dtype=np.float64).reshape(-1, 1, 1) if np.ndim(ft) else ft
         v = (1.0 - ft) * g[idx] + ft * g[idx + self._tstride]  # [N, 8, 3]
         return np.einsum("nc,ncd->nd", w, v)
+
+
+@njit(cache=True, nogil=True)
+def _query_few(points, base, f0, f1, grid_map, pairs, out):
+    """out[p] = the field at points[p] ([N, 3] float64): each point's cell and its 16 monomials (1, a, b, c, ab,
+    ac, bc, abc at the two times, weighted f0 = (1 - ft) scale and f1 = ft scale), dotted with that cell's
+    trilinear coefficient pairs (`pairs[base + cell]`, [16, 3]). grid_map: (ox, oy, ix, iy, iz, ln z0, z0).
+    The same operations in the same order as the plain-Python loop this replaced, and the same BLAS dot as its
+    numpy matmul, so the simulator's states are bit-identical to that loop's (docs/PERFORMANCE.md)."""
+    ox, oy, ix, iy = grid_map[0], grid_map[1], grid_map[2], grid_map[3]
+    iz, lz0, z0 = grid_map[4], grid_map[5], grid_map[6]
+    mx, mz, sy = NXY - 1.0, NZ - 1.0, NXY * NXY
+    w = np.empty(16)
+    for p in range(points.shape[0]):
+        qx = (points[p, 0] - ox) * ix
+        qx = 0.0 if qx < 0.0 else (mx if qx > mx else qx)
+        qy = (points[p, 1] - oy) * iy
+        qy = 0.0 if qy < 0.0 else (mx if qy > mx else qy)
+        z = points[p, 2]
+        qz = (math.log(z if z > z0 else z0) - lz0) * iz
+        qz = mz if qz > mz else qz
+        i, j, m = int(qx), int(qy), int(qz)  # the last node's cell is padding (zero slopes)
+        a, b, c = qx - i, qy - j, qz - m
+        ab, ac, bc = a * b, a * c, b * c
+        mono = (1.0, a, b, c, ab, ac, bc, ab * c)
+        for e in range(8):
+            w[e], w[8 + e] = mono[e] * f0, mono[e] * f1
+        np.dot(w, pairs[base + i + NXY * j + sy * m], out[p])
 
 
 def _trilinear_coefficients(g: np.ndarray) -> np.ndarray:

@@ -13,6 +13,7 @@ Gravity is off in the model: the vehicle is neutrally buoyant, only the restorin
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 G = 9.81
 
@@ -36,47 +37,63 @@ class Hydrodynamics:
         self.cp_height = float(c.pressure_centre_height)
         self.fin = float(c.fin_yaw_gain)
         self.action_force = ACTION_AXES * self.thrust[np.abs(ACTION_AXES).argmax(1)][:, None]  # [7, 3]
-        self._coef = (*self.lin.tolist(), *self.quad.tolist(), *self.alin.tolist(), *self.aquad.tolist())
-        self._thrust = [tuple(f) for f in self.action_force.tolist()]
+        self.coef = np.array(
+            [*self.lin, *self.quad, *self.alin, *self.aquad, self.restoring, self.cp_height, self.fin]
+        )
 
     def wrench(
         self, R: np.ndarray, v: np.ndarray, w_body: np.ndarray, current: np.ndarray, action: np.ndarray
     ) -> np.ndarray:
         """World-frame [force, torque] [N, 6] for rotations R [N, 3, 3] (world from body), linear velocity
-        v [N, 3] (world), angular velocity w_body [N, 3] (body), current [N, 3] (world), action [N] int.
+        v [N, 3] (world), angular velocity w_body [N, 3] (body), current [N, 3] (world), action [N] int."""
+        n = len(R)
+        qvel = np.ascontiguousarray(np.concatenate([v, w_body], axis=1), dtype=np.float64)
+        out = np.zeros((n, 6))
+        apply_wrench(
+            np.zeros(7 * n), qvel.ravel(), np.ascontiguousarray(R, dtype=np.float64).reshape(n, 9), out,
+            np.arange(n) * 7, np.arange(n) * 6, np.arange(n), np.ascontiguousarray(current, dtype=np.float64),
+            np.asarray(action, dtype=np.int64), np.zeros(n, dtype=np.bool_), np.zeros((n, 7)), self.coef,
+            self.action_force,
+        )  # fmt: skip
+        return out
 
-        Plain floats, one AUV at a time: with N = 3 the ~40 numpy calls of a vectorised form cost more
-        than the arithmetic (measured in docs/SIM.md); this runs every physics substep."""
-        l0, l1, l2, q0, q1, q2, a0, a1, a2, b0, b1, b2 = self._coef  # linear, quadratic, angular ones
-        rest, h, fin, thrust = self.restoring, self.cp_height, self.fin, self._thrust
-        rows = []
-        for (x, y, z), (vx, vy, vz), (cx, cy, cz), (p, q, r), a in zip(
-            R.tolist(), v.tolist(), current.tolist(), w_body.tolist(), action.tolist(), strict=True
-        ):
-            # x, y, z: rows of R; its columns are the body axes in the world frame
-            dx, dy, dz = vx - cx, vy - cy, vz - cz
-            u = x[0] * dx + y[0] * dy + z[0] * dz  # relative velocity, body frame: R^T (v - c)
-            s = x[1] * dx + y[1] * dy + z[1] * dz
-            w = x[2] * dx + y[2] * dy + z[2] * dz
-            fu, fs, fw = -(l0 + q0 * abs(u)) * u, -(l1 + q1 * abs(s)) * s, -(l2 + q2 * abs(w)) * w
-            tu = -(a0 + b0 * abs(p)) * p
-            ts = -(a1 + b1 * abs(q)) * q
-            tw = -(a2 + b2 * abs(r)) * r + fin * max(u, 0.0) * s
-            ku, ks, kw = thrust[a]
-            gu, gs, gw = fu + ku, fs + ks, fw + kw
-            # the drag in the world frame, acting h above the CG along the body z axis (x[2], y[2], z[2])
-            ex = x[0] * fu + x[1] * fs + x[2] * fw
-            ey = y[0] * fu + y[1] * fs + y[2] * fw
-            ez = z[0] * fu + z[1] * fs + z[2] * fw
-            zx, zy, zz = x[2], y[2], z[2]
-            rows.append(
-                (
-                    x[0] * gu + x[1] * gs + x[2] * gw,
-                    y[0] * gu + y[1] * gs + y[2] * gw,
-                    z[0] * gu + z[1] * gs + z[2] * gw,
-                    x[0] * tu + x[1] * ts + x[2] * tw + rest * zy + h * (zy * ez - zz * ey),
-                    y[0] * tu + y[1] * ts + y[2] * tw - rest * zx + h * (zz * ex - zx * ez),
-                    z[0] * tu + z[1] * ts + z[2] * tw + h * (zx * ey - zy * ex),
-                )
-            )
-        return np.array(rows, dtype=np.float64).reshape(len(rows), 6)
+
+@njit(cache=True, nogil=True)
+def apply_wrench(qpos, qvel, xmat, xfrc, qadr, vadr, body_ids, current, action, done, frozen, coef, thrust):
+    """One physics substep's hydrodynamics, written into MjData's arrays in place: for AUV i (free joint at
+    qpos[qadr[i]:+7], qvel[vadr[i]:+6], body body_ids[i]) the wrench of the module's model into
+    xfrc[body_ids[i]], or, once it is done, no wrench and its pose held at frozen[i] with zero velocity.
+    The wrench in the order of operations of the plain-float Python this replaced (states bit-identical)."""
+    l0, l1, l2, q0, q1, q2, a0, a1, a2, b0, b1, b2 = coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6], coef[7], coef[8], coef[9], coef[10], coef[11]  # fmt: skip
+    rest, h, fin = coef[12], coef[13], coef[14]
+    for i in range(len(body_ids)):
+        f = xfrc[body_ids[i]]
+        if done[i]:
+            f[:] = 0.0
+            qpos[qadr[i] : qadr[i] + 7] = frozen[i]
+            qvel[vadr[i] : vadr[i] + 6] = 0.0
+            continue
+        R = xmat[body_ids[i]]  # rows x = R[0:3], y = R[3:6], z = R[6:9]; columns are the body axes
+        va = vadr[i]
+        dx, dy, dz = qvel[va] - current[i, 0], qvel[va + 1] - current[i, 1], qvel[va + 2] - current[i, 2]
+        p, q, r = qvel[va + 3], qvel[va + 4], qvel[va + 5]
+        u = R[0] * dx + R[3] * dy + R[6] * dz  # relative velocity, body frame: R^T (v - c)
+        s = R[1] * dx + R[4] * dy + R[7] * dz
+        w = R[2] * dx + R[5] * dy + R[8] * dz
+        fu, fs, fw = -(l0 + q0 * abs(u)) * u, -(l1 + q1 * abs(s)) * s, -(l2 + q2 * abs(w)) * w
+        tu = -(a0 + b0 * abs(p)) * p
+        ts = -(a1 + b1 * abs(q)) * q
+        tw = -(a2 + b2 * abs(r)) * r + fin * (0.0 if 0.0 > u else u) * s  # Python's max(u, 0.0)
+        k = thrust[action[i] if action[i] >= 0 else len(thrust) + action[i]]
+        gu, gs, gw = fu + k[0], fs + k[1], fw + k[2]
+        # the drag in the world frame, acting h above the CG along the body z axis (R[2], R[5], R[8])
+        ex = R[0] * fu + R[1] * fs + R[2] * fw
+        ey = R[3] * fu + R[4] * fs + R[5] * fw
+        ez = R[6] * fu + R[7] * fs + R[8] * fw
+        zx, zy, zz = R[2], R[5], R[8]
+        f[0] = R[0] * gu + R[1] * gs + R[2] * gw
+        f[1] = R[3] * gu + R[4] * gs + R[5] * gw
+        f[2] = R[6] * gu + R[7] * gs + R[8] * gw
+        f[3] = R[0] * tu + R[1] * ts + R[2] * tw + rest * zy + h * (zy * ez - zz * ey)
+        f[4] = R[3] * tu + R[4] * ts + R[5] * tw - rest * zx + h * (zz * ex - zx * ez)
+        f[5] = R[6] * tu + R[7] * ts + R[8] * tw + h * (zx * ey - zy * ex)

@@ -19,7 +19,7 @@ from dm_control.composer.observation import observable
 from dm_env import specs
 
 from auv_torchrl.sim.entities import AUV, MAX_PATCHES, PATCH_TILE, Pipeline, Seabed
-from auv_torchrl.sim.hydro import Hydrodynamics
+from auv_torchrl.sim.hydro import Hydrodynamics, apply_wrench
 from auv_torchrl.sim.render import CameraSet
 from auv_torchrl.sim.reward import RewardFn
 from auv_torchrl.sim.route import make_route
@@ -138,6 +138,8 @@ class PipelineTask(composer.Task):
         geom_owner = np.full(model.ngeom, -1, dtype=np.int64)
         for i, a in enumerate(self.auvs):
             geom_owner[physics.bind(a.hull).element_id] = i
+        qadr, vadr = qadr.astype(np.int64), vadr.astype(np.int64)
+        self._adr = (qadr, vadr, qadr[:, None] + np.arange(3))  # for the compiled substep
         self._bound = (
             physics.data.ptr,
             body_ids,
@@ -193,20 +195,15 @@ class PipelineTask(composer.Task):
         self.action = act
 
     def before_substep(self, physics, action, random_state):
-        _, body_ids, qidx, vidx, _ = self._bound
+        body_ids = self._bound[1]
+        qadr, vadr, pos_idx = self._adr
         data = physics.data.ptr
-        qpos = data.qpos[qidx]
-        qvel = data.qvel[vidx]
-        R = data.xmat[body_ids].reshape(self.n, 3, 3)
-        cur = self.field.velocity(float(data.time), qpos[:, :3])
-        wr = self.hydro.wrench(R, qvel[:, :3], qvel[:, 3:], cur, self.action)
-        if self.done.any():
-            d = self.done
-            wr[d] = 0.0
-            qpos[d] = self.frozen[d]
-            data.qpos[qidx[d]] = self.frozen[d]
-            data.qvel[vidx[d]] = 0.0
-        data.xfrc_applied[body_ids] = wr
+        cur = self.field.velocity(float(data.time), data.qpos[pos_idx])
+        h = self.hydro
+        apply_wrench(
+            data.qpos, data.qvel, data.xmat, data.xfrc_applied, qadr, vadr, body_ids, cur, self.action,
+            self.done, self.frozen, h.coef, h.action_force,
+        )  # fmt: skip
 
     def after_substep(self, physics, random_state):
         data = physics.data.ptr

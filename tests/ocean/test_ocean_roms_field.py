@@ -205,7 +205,7 @@ def test_field_pickles_for_worker_processes(default_cfg):
 @settings(max_examples=15, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), t=st.floats(-5.0, 160.0))
 def test_few_point_and_many_point_paths_agree(seed, t):
-    """The simulator's 3-point path (Python + trilinear coefficients) and the vectorised path (> 16
+    """The simulator's 3-point path (compiled, trilinear coefficients) and the vectorised path (> 16
     points) interpolate the same node grid, including points outside the box (clamped) and on its edges."""
     f = make_current_field({"kind": "roms", "intensity": 0.8, "turbulence": 0.0}, BOX, DURATION)
     rng = np.random.default_rng(seed)

@@ -10,6 +10,7 @@ import math
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from auv_torchrl.sim.entities import WATER_RGB
 
@@ -99,17 +100,12 @@ class CameraSet:
         """True where some point of the pipe's top line (every 1 m, at height z_top) lies inside the
         camera's view frustum and within view_range: geometry only, no occlusion test."""
         data = physics.data.ptr
-        pts = route.points[::2]
-        p3 = np.column_stack([pts, np.full(len(pts), z_top)])
-        cpos = data.cam_xpos[self.cam_ids]  # [N, 3]
-        cmat = data.cam_xmat[self.cam_ids].reshape(-1, 3, 3)  # columns: right, up, backward
-        rel = p3[None] - cpos[:, None]  # [N, P, 3]
-        loc = np.einsum("npj,nji->npi", rel, cmat)
-        depth = -loc[..., 2]
-        lim = depth * self.tan_half
-        inside = (depth > 0) & (np.abs(loc[..., 0]) <= lim) & (np.abs(loc[..., 1]) <= lim)
-        inside &= np.einsum("npi,npi->np", rel, rel) <= self.view_range**2
-        return inside.any(axis=1)
+        out = np.empty(len(self.cam_ids), dtype=np.bool_)
+        _in_view(
+            route.points, z_top, data.cam_xpos[self.cam_ids], data.cam_xmat[self.cam_ids], self.tan_half,
+            self.view_range**2, out,
+        )  # fmt: skip
+        return out
 
     def render_overview(self, physics, height: int, width: int, lookat, azimuth_deg: float) -> np.ndarray:
         """A chase view of the formation, fog off, for videos (uint8 [H, W, 3])."""
@@ -141,3 +137,24 @@ class CameraSet:
                 item.close()
         self._renderer = None
         self._overview = None
+
+
+@njit(cache=True, nogil=True)
+def _in_view(points, z_top, cpos, cmat, tan_half, range2, out):
+    """CameraSet.pipe_in_view over every second route sample, compiled. cmat [N, 9]: each camera's rotation
+    (columns right, up, backward); a point's coordinates in the camera frame in the order numpy's einsum
+    summed them (tested equal)."""
+    for n in range(len(cpos)):
+        c = cmat[n]
+        out[n] = False
+        for p in range(0, len(points), 2):
+            r0, r1, r2 = points[p, 0] - cpos[n, 0], points[p, 1] - cpos[n, 1], z_top - cpos[n, 2]
+            depth = -(r0 * c[2] + r1 * c[5] + r2 * c[8])
+            lim = depth * tan_half
+            if depth > 0 and r0 * r0 + r1 * r1 + r2 * r2 <= range2:
+                if (
+                    abs(r0 * c[0] + r1 * c[3] + r2 * c[6]) <= lim
+                    and abs(r0 * c[1] + r1 * c[4] + r2 * c[7]) <= lim
+                ):
+                    out[n] = True
+                    break

@@ -1,4 +1,5 @@
-"""The pipeline's route: a smooth horizontal curve on the seabed, and projections onto it (pure numpy).
+"""The pipeline's route: a smooth horizontal curve on the seabed, and projections onto it (numpy; the
+projection, run every control step, compiled with numba).
 
 The route starts at the origin heading east (+x). It is straight except for `n_bends` circular arcs of radius
 `bend_radius`, each turning by a signed angle with |angle| in [min_bend, max_bend], centred at evenly spaced
@@ -10,6 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 DS = 0.5  # sampling step of the centreline, m
 
@@ -41,28 +43,39 @@ class Route:
 
         Returns (s [K] arc length, may be < 0 or > length; lateral [K] signed distance, + left of the route
         direction; tangent heading [K] rad)."""
-        xy = np.asarray(xy, dtype=np.float64)
-        rel = xy[:, None, :] - self.points[None, :-1, :]  # [K, S, 2]
-        t = np.einsum("ksd,sd->ks", rel, self.seg_dir)
-        lo = np.zeros(t.shape[1])
-        hi = self.seg_len.copy()
-        lo[0], hi[-1] = -np.inf, np.inf
-        tc = np.clip(t, lo, hi)
-        d = rel - tc[..., None] * self.seg_dir[None]
-        dist2 = np.einsum("ksd,ksd->ks", d, d)
-        j = np.argmin(dist2, axis=1)
-        k = np.arange(len(xy))
-        dj = self.seg_dir[j]
-        rj = rel[k, j]
-        lateral = dj[:, 0] * rj[:, 1] - dj[:, 1] * rj[:, 0]
-        s = self.s[j] + tc[k, j]
-        return s, lateral, np.arctan2(dj[:, 1], dj[:, 0])
+        xy = np.ascontiguousarray(xy, dtype=np.float64)
+        s, lateral, tangent = np.empty(len(xy)), np.empty(len(xy)), np.empty((len(xy), 2))
+        _project(xy, self.points, self.seg_dir, self.seg_len, self.s, s, lateral, tangent)
+        return s, lateral, np.arctan2(tangent[:, 1], tangent[:, 0])
 
     def offset_point(self, s: float, offset: float) -> np.ndarray:
         """The point `offset` metres left of the route at arc length s."""
         p = self.point_at(s)
         h = float(self.heading_at(s))
         return p + offset * np.array([-math.sin(h), math.cos(h)])
+
+
+@njit(cache=True, nogil=True)
+def _project(xy, points, seg_dir, seg_len, s_at, s, lateral, tangent):
+    """Route.project's loop over the segments, compiled: the first segment with the least squared distance to
+    its clamped foot point (np.argmin's choice), the same arithmetic as the numpy form it replaced (tested)."""
+    last = len(seg_len) - 1
+    for k in range(len(xy)):
+        best, jb, tb, r0b, r1b = np.inf, 0, 0.0, 0.0, 0.0
+        for j in range(last + 1):
+            r0, r1 = xy[k, 0] - points[j, 0], xy[k, 1] - points[j, 1]
+            t = r0 * seg_dir[j, 0] + r1 * seg_dir[j, 1]
+            if j > 0 and t < 0.0:
+                t = 0.0
+            elif j < last and t > seg_len[j]:
+                t = seg_len[j]
+            e0, e1 = r0 - t * seg_dir[j, 0], r1 - t * seg_dir[j, 1]
+            d2 = e0 * e0 + e1 * e1
+            if d2 < best:
+                best, jb, tb, r0b, r1b = d2, j, t, r0, r1
+        lateral[k] = seg_dir[jb, 0] * r1b - seg_dir[jb, 1] * r0b
+        s[k] = s_at[jb] + tb
+        tangent[k] = seg_dir[jb]
 
 
 def make_route(

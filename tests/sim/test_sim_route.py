@@ -54,3 +54,30 @@ def test_every_route_fits_the_current_box():
         r = _route(seed, n_bends=3, max_bend_deg=45.0)
         assert (r.points[:, 0] > x0).all() and (r.points[:, 0] < x1).all()
         assert (r.points[:, 1] > y0).all() and (r.points[:, 1] < y1).all()
+
+
+def _project_numpy(r, xy):
+    """The closest-point rule in numpy vector algebra (all segments at once, ends extended)."""
+    rel = xy[:, None, :] - r.points[None, :-1, :]
+    t = np.einsum("ksd,sd->ks", rel, r.seg_dir)
+    lo, hi = np.zeros(t.shape[1]), r.seg_len.copy()
+    lo[0], hi[-1] = -np.inf, np.inf
+    tc = np.clip(t, lo, hi)
+    d = rel - tc[..., None] * r.seg_dir[None]
+    j = np.argmin(np.einsum("ksd,ksd->ks", d, d), axis=1)
+    k = np.arange(len(xy))
+    dj, rj = r.seg_dir[j], rel[k, j]
+    return r.s[j] + tc[k, j], dj[:, 0] * rj[:, 1] - dj[:, 1] * rj[:, 0], np.arctan2(dj[:, 1], dj[:, 0])
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_compiled_projection_equals_the_numpy_form(seed):
+    """Route.project (compiled) against the vectorised numpy form: near the pipe, far from it, before the start
+    and past the end, on bends."""
+    r = _route(seed, n_bends=3, min_bend_deg=20.0, max_bend_deg=60.0)
+    rng = np.random.default_rng(seed)
+    near = r.points[rng.integers(0, len(r.points), 40)] + rng.normal(0.0, 3.0, (40, 2))
+    far = np.column_stack([rng.uniform(-40, 140, 40), rng.uniform(-80, 80, 40)])
+    for xy in (near, far, np.array([[-7.0, 1.0], [r.points[-1, 0] + 9.0, r.points[-1, 1]]])):
+        for got, want in zip(r.project(xy), _project_numpy(r, xy), strict=True):
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)

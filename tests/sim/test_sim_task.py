@@ -185,3 +185,49 @@ def test_observation_is_the_state_after_the_step(make):
         np.testing.assert_array_equal(ts.observation["position"], q[:, :3])
         cur = task.field.velocity(env.physics.data.time, q[:, :3])
         np.testing.assert_array_equal(ts.observation["current"], cur)
+
+
+def _in_view_numpy(points, z_top, cpos, cmat, tan_half, view_range):
+    p3 = np.column_stack([points[::2], np.full(len(points[::2]), z_top)])
+    rel = p3[None] - cpos[:, None]
+    loc = np.einsum("npj,nji->npi", rel, cmat.reshape(-1, 3, 3))
+    depth = -loc[..., 2]
+    inside = (depth > 0) & (np.abs(loc[..., :2]) <= (depth * tan_half)[..., None]).all(-1)
+    return (inside & ((rel**2).sum(-1) <= view_range**2)).any(1)
+
+
+def test_pipe_in_view_is_the_frustum_rule(make):
+    """pipe_in_view (compiled) against the rule written in numpy: some pipe-top point, every 1 m, in front of
+    the camera, inside its square field of view and within view_range. In the task's states (view_range short
+    here, so that it binds; along the track and turned away), then from random camera poses."""
+    from scipy.spatial.transform import Rotation
+
+    from auv_torchrl.sim.render import _in_view
+
+    env, cfg = make(["current=uniform", "current.intensity=0.3", "env.camera.view_range=3.5", *WIDE])
+    env.reset()
+    task, seen = env.task, set()
+    tan_half, vr = np.tan(np.radians(cfg.env.camera.fovy) / 2), cfg.env.camera.view_range
+    ids = [env.physics.model.name2id(n, "camera") for n in task.camera_names]
+    for a in [[4, 4, 4]] * 6 + [[2, 3, 0]] * 12 + [[5, 2, 1]] * 12:
+        env.step(np.array(a))
+        data = env.physics.data
+        want = _in_view_numpy(
+            task.route.points, task.pipe_top, data.cam_xpos[ids], data.cam_xmat[ids], tan_half, vr
+        )
+        live = task.status()["alive"]
+        np.testing.assert_array_equal(task.status()["pipe_in_view"][live], want[live])
+        seen.update(want[live].tolist())
+    assert seen == {True, False}  # both verdicts were checked
+    rng, pts, counts = np.random.default_rng(0), task.route.points, np.zeros(2, int)
+    for trial in range(200):
+        cpos = np.column_stack(
+            [pts[rng.integers(0, len(pts), 3)] + rng.normal(0, 3, (3, 2)), rng.uniform(0, 6, 3)]
+        )
+        cmat = np.ascontiguousarray(Rotation.random(3, random_state=trial).as_matrix().reshape(3, 9))
+        got = np.empty(3, dtype=bool)
+        _in_view(pts, task.pipe_top, cpos, cmat, tan_half, 8.0**2, got)
+        want = _in_view_numpy(pts, task.pipe_top, cpos, cmat, tan_half, 8.0)
+        np.testing.assert_array_equal(got, want)
+        counts += np.bincount(want.astype(int), minlength=2)
+    assert counts.min() > 50  # both verdicts, often

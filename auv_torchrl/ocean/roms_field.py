@@ -26,6 +26,7 @@ from auv_torchrl.ocean.grid import LocalProjection
 from auv_torchrl.ocean.reader import RomsData
 
 NXY, NZ = 17, 16  # nodes per horizontal axis / vertical
+SAMPLES_KEPT = 128  # snapshots sampled on the node grid kept for later episodes (~110 kB each)
 MARGIN = 0.1  # of the box span, on each side
 
 
@@ -137,6 +138,7 @@ class RomsCurrent(CurrentField):
             raise ConfigError(
                 f"the operating box mapped with spatial_scale {self.spatial_scale} leaves the ROMS grid: {e}"
             ) from None
+        self._samples: dict[int, np.ndarray] = {}  # snapshot index -> its values at the nodes
         self._fi, self._fj = fi, fj  # node columns (y slowest, then x); heights [NZ, columns]: z slowest
         hab = np.repeat(self._zs[:, None], NXY * NXY, axis=1)
         if self.depth_reference == "anchor":
@@ -179,13 +181,24 @@ class RomsCurrent(CurrentField):
             inner = [float(t) for t in self.data.time]
         return [a] + sorted(t for t in inner if a < t < b) + ([b] if b > a else [])
 
+    def _sample(self, it: int) -> np.ndarray:
+        """Snapshot it at the nodes ([NZ * NXY * NXY, 3]); the last SAMPLES_KEPT are kept, since every episode
+        window reuses snapshots that earlier ones sampled (the vertical interpolation is most of a reset)."""
+        v = self._samples.get(it)
+        if v is None:
+            if len(self._samples) >= SAMPLES_KEPT:
+                del self._samples[next(iter(self._samples))]
+            v = self.data.sample_index(it, self._fi, self._fj, hab=self._hab, strict=False)
+            self._samples[it] = v
+        return v
+
     def _resample(self):
         knots = self._knots()
         vals = []
         for tk in knots:
             v = 0.0
             for it, wgt in self.data.time_weights(tk):
-                v = v + wgt * self.data.sample_index(it, self._fi, self._fj, hab=self._hab, strict=False)
+                v = v + wgt * self._sample(it)
             vals.append(v)
         if len(knots) == 1:
             knots, vals = knots * 2, vals * 2

@@ -214,3 +214,25 @@ def test_few_point_and_many_point_paths_agree(seed, t):
     many = f.velocity(t, np.concatenate([pts, pts]))[:20]
     few = np.concatenate([f.velocity(t, pts[k : k + 3]) for k in range(0, 18, 3)] + [f.velocity(t, pts[18:])])
     np.testing.assert_allclose(few, many, rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("kept", [3, 128])
+def test_kept_snapshot_samples_give_the_same_episodes(monkeypatch, kept):
+    """Episodes of a field that has run many others (its node-grid samples kept, some evicted) equal a fresh
+    field's, bit for bit."""
+    from auv_torchrl.ocean import roms_field
+
+    monkeypatch.setattr(roms_field, "SAMPLES_KEPT", kept)
+    cfg = {"kind": "roms", "intensity": 0.7, "turbulence": 0.0}
+    used = make_current_field(cfg, BOX, DURATION)
+    pts = np.array([[0.0, 0.0, 2.0], [60.0, 20.0, 4.0], [120.0, -30.0, 1.0]])
+    for seed in range(12):
+        used.start_episode(np.random.default_rng(seed))
+    assert 0 < len(used._samples) <= kept
+    for seed in (3, 11, 40):
+        fresh = make_current_field(cfg, BOX, DURATION)
+        fresh.start_episode(np.random.default_rng(seed))
+        used.start_episode(np.random.default_rng(seed))
+        assert used.scale == fresh.scale
+        for t in (0.0, 33.3, 149.0):
+            np.testing.assert_array_equal(used.velocity(t, pts), fresh.velocity(t, pts))

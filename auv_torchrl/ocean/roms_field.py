@@ -238,13 +238,18 @@ class RomsCurrent(CurrentField):
         return out
 
     def _native_at_times(self, times: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """The points' cells and weights once, each knot's corner values gathered once (the strength
+        quadrature: 24 times x 405 points per episode); the same arithmetic per value as _interp_many."""
         kf = [self._time(float(t)) for t in times]
-        k = np.repeat([a for a, _ in kf], len(points))
-        ft = np.repeat([b for _, b in kf], len(points))[:, None]
-        return self._interp_many(k, ft, np.tile(points, (len(times), 1))).reshape(len(times), len(points), 3)
+        w, idx = self._corners(points)
+        g, ts = self._grid, self._tstride
+        corner = {k: g[idx + k * ts] for k in sorted({a + d for a, _ in kf for d in (0, 1)})}  # [P, 8, 3]
+        v = np.concatenate([(1.0 - ft) * corner[k] + ft * corner[k + 1] for k, ft in kf])
+        out = np.einsum("nc,ncd->nd", np.tile(w, (len(times), 1)), v)
+        return out.reshape(len(times), len(points), 3)
 
-    def _interp_many(self, k, ft, p: np.ndarray) -> np.ndarray:
-        """Vectorised 4-D interpolation; k, ft: one time (scalars) or one per point ([N], [N, 1])."""
+    def _corners(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Trilinear weights [N, 8] of each point's cell corners and their node indices [N, 8] at knot 0."""
         q = np.empty((p.shape[0], 3))
         q[:, 0] = (p[:, 0] - self._ox) * self._ix
         q[:, 1] = (p[:, 1] - self._oy) * self._iy
@@ -252,10 +257,14 @@ class RomsCurrent(CurrentField):
         np.clip(q, 0.0, self._max, out=q)
         i = np.minimum(q.astype(np.intp), (self._max - 1).astype(np.intp))
         f = q - i
-        w = np.where(self._bits[None], f[:, None, :], 1.0 - f[:, None, :]).prod(axis=2)  # [N, 8]
-        idx = (i @ self._strides + np.asarray(k) * self._tstride)[:, None] + self._off[None, :]  # [N, 8]
+        w = np.where(self._bits[None], f[:, None, :], 1.0 - f[:, None, :]).prod(axis=2)
+        return w, (i @ self._strides)[:, None] + self._off[None, :]
+
+    def _interp_many(self, k: int, ft: float, p: np.ndarray) -> np.ndarray:
+        """Vectorised 4-D interpolation at one time (knot k, fraction ft)."""
+        w, idx = self._corners(p)
+        idx = idx + k * self._tstride
         g = self._grid
-        ft = np.asarray(ft, dtype=np.float64).reshape(-1, 1, 1) if np.ndim(ft) else ft
         v = (1.0 - ft) * g[idx] + ft * g[idx + self._tstride]  # [N, 8, 3]
         return np.einsum("nc,ncd->nd", w, v)
 

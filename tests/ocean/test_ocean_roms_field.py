@@ -236,3 +236,18 @@ def test_kept_snapshot_samples_give_the_same_episodes(monkeypatch, kept):
         assert used.scale == fresh.scale
         for t in (0.0, 33.3, 149.0):
             np.testing.assert_array_equal(used.velocity(t, pts), fresh.velocity(t, pts))
+
+
+def test_strength_quadrature_equals_queries_one_time_at_a_time():
+    """The quadrature's batched path (corner values gathered once per knot) gives each (time, point) exactly
+    what a query at that time gives, and strength() is their mean horizontal speed."""
+    from auv_torchrl.ocean.field import strength_points, strength_times
+
+    f = make_current_field({"kind": "roms", "intensity": 0.6, "turbulence": 0.0}, BOX, DURATION)
+    f.start_episode(np.random.default_rng(4))
+    times, pts = strength_times(DURATION), strength_points(BOX)
+    batched = f._native_at_times(times, pts)
+    one_by_one = np.stack([f.velocity(float(t), pts) / f.scale for t in times])
+    np.testing.assert_allclose(batched, one_by_one, rtol=1e-12, atol=1e-15)
+    np.testing.assert_array_equal(batched[5], f._interp_many(*f._time(float(times[5])), pts))
+    assert f.strength() == pytest.approx(0.6, rel=1e-12)

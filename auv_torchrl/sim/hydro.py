@@ -64,8 +64,11 @@ def apply_wrench(qpos, qvel, xmat, xfrc, qadr, vadr, body_ids, current, action, 
     qpos[qadr[i]:+7], qvel[vadr[i]:+6], body body_ids[i]) the wrench of the module's model into
     xfrc[body_ids[i]], or, once it is done, no wrench and its pose held at frozen[i] with zero velocity.
     The wrench in the order of operations of the plain-float Python this replaced (states bit-identical)."""
-    l0, l1, l2, q0, q1, q2, a0, a1, a2, b0, b1, b2 = coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6], coef[7], coef[8], coef[9], coef[10], coef[11]  # fmt: skip
-    rest, h, fin = coef[12], coef[13], coef[14]
+    l0, l1, l2 = coef[0], coef[1], coef[2]  # linear damping: surge, sway, heave
+    q0, q1, q2 = coef[3], coef[4], coef[5]  # quadratic damping
+    a0, a1, a2 = coef[6], coef[7], coef[8]  # angular linear damping
+    b0, b1, b2 = coef[9], coef[10], coef[11]  # angular quadratic damping
+    rest, h, fin = coef[12], coef[13], coef[14]  # restoring moment, drag's height above the CG, fin gain
     for i in range(len(body_ids)):
         f = xfrc[body_ids[i]]
         if done[i]:
@@ -84,7 +87,7 @@ def apply_wrench(qpos, qvel, xmat, xfrc, qadr, vadr, body_ids, current, action, 
         tu = -(a0 + b0 * abs(p)) * p
         ts = -(a1 + b1 * abs(q)) * q
         tw = -(a2 + b2 * abs(r)) * r + fin * (0.0 if 0.0 > u else u) * s  # Python's max(u, 0.0)
-        k = thrust[action[i] if action[i] >= 0 else len(thrust) + action[i]]
+        k = thrust[action[i]]  # action -1 wraps to the last row (coast), as in Python
         gu, gs, gw = fu + k[0], fs + k[1], fw + k[2]
         # the drag in the world frame, acting h above the CG along the body z axis (R[2], R[5], R[8])
         ex = R[0] * fu + R[1] * fs + R[2] * fw

@@ -17,6 +17,7 @@ A done AUV gets 0.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 
 def letter_terms(vertical_error: np.ndarray, distance_to_target: np.ndarray, collision: np.ndarray):
@@ -34,21 +35,42 @@ class RewardFn:
         self.w_lateral = float(w.lateral)
 
     def __call__(self, status, prev, live, first) -> np.ndarray:
-        r_d, r_t, r_c = letter_terms(
-            status["vertical_error"], status["distance_to_target"], status["collision"]
-        )
         if first or not prev:
-            return np.zeros_like(r_d)
-        if self.preset == "paper_literal":
-            r = np.clip(r_d + r_t + r_c, 0.0, 1.0)
+            return np.zeros(len(live))
+        out = np.empty(len(live))
+        keys = ("vertical_error", "distance_to_target", "collision", "lateral_error", "route_fraction")
+        _reward(
+            *(status[k] for k in keys), status["success"], status["lost"], *(prev[k] for k in keys), live,
+            self.preset == "paper_literal", self.w_lateral, self.w_progress, self.w_success, self.w_lost, out,
+        )  # fmt: skip
+        return out
+
+
+@njit(cache=True, nogil=True)
+def _reward(
+    vert, dist, coll, lat, frac, success, lost, p_vert, p_dist, p_coll, p_lat, p_frac, live, literal, w_lateral,
+    w_progress, w_success, w_lost, out,
+):  # fmt: skip
+    """Both presets per AUV, in the numpy form's operations (np.clip's max-then-min included), so the rewards are
+    bit-identical to it: out[i] = 0 for a done AUV."""
+    for i in range(len(live)):
+        r_d, r_t, r_c = -0.1 * abs(vert[i]), -0.01 * dist[i], -1.0 * (1.0 if coll[i] else 0.0)
+        if literal:
+            r = _clip(r_d + r_t + r_c, 0.0, 1.0)
         else:
-            pd, pt, _ = letter_terms(prev["vertical_error"], prev["distance_to_target"], prev["collision"])
-            phi = np.clip(r_d + r_t, -1.0, 1.0) - self.w_lateral * np.abs(status["lateral_error"])
-            phi_prev = np.clip(pd + pt, -1.0, 1.0) - self.w_lateral * np.abs(prev["lateral_error"])
-            r = (phi - phi_prev) + self.w_progress * (status["route_fraction"] - prev["route_fraction"])
+            phi = _clip(r_d + r_t, -1.0, 1.0) - w_lateral * abs(lat[i])
+            phi_prev = _clip(-0.1 * abs(p_vert[i]) + -0.01 * p_dist[i], -1.0, 1.0) - w_lateral * abs(p_lat[i])
+            r = (phi - phi_prev) + w_progress * (frac[i] - p_frac[i])
             r = (
                 r
-                + self.w_success * status["success"]
-                + (r_c + self.w_lost * (status["collision"] | status["lost"]))
+                + w_success * (1.0 if success[i] else 0.0)
+                + (r_c + w_lost * (1.0 if coll[i] or lost[i] else 0.0))
             )
-        return np.where(live, r, 0.0)
+        out[i] = r if live[i] else 0.0
+
+
+@njit(cache=True, nogil=True)
+def _clip(x, lo, hi):
+    """np.clip for floats: min(max(x, lo), hi), each keeping its second argument on ties."""
+    x = x if x > lo else lo
+    return x if x < hi else hi

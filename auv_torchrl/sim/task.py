@@ -17,6 +17,7 @@ import numpy as np
 from dm_control import composer
 from dm_control.composer.observation import observable
 from dm_env import specs
+from numba import njit
 
 from auv_torchrl.sim.entities import AUV, MAX_PATCHES, PATCH_TILE, Pipeline, Seabed
 from auv_torchrl.sim.hydro import Hydrodynamics, apply_wrench
@@ -49,12 +50,76 @@ def _euler(R: np.ndarray) -> np.ndarray:
     return np.stack([roll, pitch, yaw], -1)
 
 
+# the status rows _status_rows writes: flags (bool) and values (float64); a done AUV keeps the values it had
+# when it stopped, and its flags; new_terminated / new_truncated: this step's events only (not in the status)
+FLAG_KEYS = (
+    "terminated",
+    "truncated",
+    "success",
+    "collision",
+    "lost",
+    "alive",
+    "new_terminated",
+    "new_truncated",
+)
+FLOAT_KEYS = (
+    "vertical_error",
+    "lateral_error",
+    "progress",
+    "path_heading",
+    "distance_to_target",
+    "route_fraction",
+)
+
+
+@njit(cache=True, nogil=True)
+def _status_rows(
+    pos, targets, offsets, s, lat, heading, length, pipe_top, limits, live, collided, first, timeout, prev_flags,
+    prev_floats, has_prev, flags, floats,
+):  # fmt: skip
+    """Each AUV's status after a step into flags [8, N] and floats [6, N] (FLAG_KEYS, FLOAT_KEYS), from its
+    position [N, 3] and its projection on the route (s, lat, heading); limits: standoff, success_radius,
+    max_lateral, min_vertical, max_vertical. The numpy form's operations element by element (np.clip and
+    np.linalg.norm's included), so states, rewards and status are bit-identical to it."""
+    standoff, radius, max_lat, min_vert, max_vert = limits[0], limits[1], limits[2], limits[3], limits[4]
+    for i in range(len(live)):
+        frac = s[i] / length
+        vertical = pos[i, 2] - pipe_top
+        d0, d1, d2 = pos[i, 0] - targets[i, 0], pos[i, 1] - targets[i, 1], pos[i, 2] - targets[i, 2]
+        dist = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        clipped = frac if frac > 0.0 else 0.0
+        vals = (
+            vertical - standoff,
+            lat[i] - offsets[i],
+            clipped if clipped < 1.0 else 1.0,
+            heading[i],
+            dist,
+            frac if frac <= 1.0 else 1.0,
+        )
+        on = live[i]
+        collision = collided[i] and on and not first
+        success = dist < radius and on and not collision
+        lost = abs(vals[1]) > max_lat or vertical < min_vert or vertical > max_vert
+        lost = lost and on and not collision and not success
+        term = success or collision or lost
+        events = (term, on and not term and timeout, success, collision, lost)
+        for k in range(5):
+            flags[k, i] = events[k] or (has_prev and prev_flags[k, i] and not on)
+        flags[5, i], flags[6, i], flags[7, i] = on, term, events[1]
+        for k in range(6):
+            floats[k, i] = vals[k] if on or not has_prev else prev_floats[k, i]
+
+
 class PipelineTask(composer.Task):
     def __init__(self, cfg, field):
         self.cfg = cfg
         self.field = field
         self.n = int(cfg.n_agents)
         self.offsets = np.asarray(cfg.offsets, dtype=np.float64)
+        t = cfg.thresholds
+        self._limits = np.array(
+            [cfg.standoff, t.success_radius, t.max_lateral, t.min_vertical, t.max_vertical]
+        )
         self.size = int(cfg.camera.size)
         pcfg = cfg.pipeline
         n_seg = int(math.ceil(pcfg.length / pcfg.segment_length))
@@ -97,6 +162,7 @@ class PipelineTask(composer.Task):
         self._bound = None
         self._obs = {}
         self._status = {}
+        self._rows = None  # the status rows of the last step (_status_rows)
         self._task_observables = {}
         for key in ("pixels", "current", "position", "pose"):
             obs = observable.Generic(lambda physics, k=key: self._observation(physics, k))
@@ -228,41 +294,22 @@ class PipelineTask(composer.Task):
     def _update_status(self, physics, first=False):
         pos, R = self._kinematics(physics)
         data = physics.data.ptr
-        t = self.cfg.thresholds
         s, lat, heading = self.route.project(pos[:, :2])
-        frac = s / self.route.length
-        progress = np.clip(frac, 0.0, 1.0)
-        vertical = pos[:, 2] - self.pipe_top
-        vert_err = vertical - self.cfg.standoff
-        lat_err = lat - self.offsets
-        dist = np.linalg.norm(pos - self.targets, axis=1)
         live = ~self.done
-        collision = self.collided & live if not first else np.zeros(self.n, bool)
-        success = (dist < t.success_radius) & live & ~collision
-        lost = (np.abs(lat_err) > t.max_lateral) | (vertical < t.min_vertical) | (vertical > t.max_vertical)
-        lost &= live & ~collision & ~success
-        terminated = success | collision | lost
-        timeout = self.step_count >= self.cfg.max_steps
-        truncated = live & ~terminated & timeout
         prev = self._status
-        status = {
-            "terminated": terminated | (prev.get("terminated", False) & ~live),
-            "truncated": truncated | (prev.get("truncated", False) & ~live),
-            "success": success | (prev.get("success", False) & ~live),
-            "collision": collision | (prev.get("collision", False) & ~live),
-            "lost": lost | (prev.get("lost", False) & ~live),
-            "alive": live.copy(),
-        }
-        # a done AUV keeps the values it had when it stopped
-        for key, val in (
-            ("vertical_error", vert_err),
-            ("lateral_error", lat_err),
-            ("progress", progress),
-            ("path_heading", heading),
-            ("distance_to_target", dist),
-            ("route_fraction", np.minimum(frac, 1.0)),
-        ):
-            status[key] = np.where(live, val, prev[key]) if key in prev else val
+        flags, floats = (
+            np.empty((len(FLAG_KEYS), self.n), dtype=np.bool_),
+            np.empty((len(FLOAT_KEYS), self.n)),
+        )
+        prev_flags, prev_floats = self._rows if prev else (flags, floats)
+        timeout = self.step_count >= self.cfg.max_steps
+        _status_rows(
+            pos, self.targets, self.offsets, s, lat, heading, self.route.length, self.pipe_top, self._limits,
+            live, self.collided, first, timeout, prev_flags, prev_floats, bool(prev), flags, floats,
+        )  # fmt: skip
+        self._rows = (flags, floats)
+        status = dict(zip(FLAG_KEYS, flags, strict=True)) | dict(zip(FLOAT_KEYS, floats, strict=True))
+        terminated, truncated = status.pop("new_terminated"), status.pop("new_truncated")
         cur = self.field.velocity(float(data.time), pos)
         pose = _euler(R)
         if prev:

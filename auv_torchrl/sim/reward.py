@@ -38,9 +38,10 @@ class RewardFn:
         if first or not prev:
             return np.zeros(len(live))
         out = np.empty(len(live))
-        keys = ("vertical_error", "distance_to_target", "collision", "lateral_error", "route_fraction")
+        keys = ("vertical_error", "distance_to_target", "lateral_error", "route_fraction")
         _reward(
-            *(status[k] for k in keys), status["success"], status["lost"], *(prev[k] for k in keys), live,
+            *(status[k] for k in keys), status["collision"], status["success"], status["lost"],
+            *(prev[k] for k in keys), live,
             self.preset == "paper_literal", self.w_lateral, self.w_progress, self.w_success, self.w_lost, out,
         )  # fmt: skip
         return out
@@ -48,8 +49,8 @@ class RewardFn:
 
 @njit(cache=True, nogil=True)
 def _reward(
-    vert, dist, coll, lat, frac, success, lost, p_vert, p_dist, p_coll, p_lat, p_frac, live, literal, w_lateral,
-    w_progress, w_success, w_lost, out,
+    vert, dist, lat, frac, coll, success, lost, p_vert, p_dist, p_lat, p_frac, live, literal, w_lateral, w_progress,
+    w_success, w_lost, out,
 ):  # fmt: skip
     """Both presets per AUV, in the numpy form's operations (np.clip's max-then-min included), so the rewards are
     bit-identical to it: out[i] = 0 for a done AUV."""

@@ -7,8 +7,9 @@ Mapping (docs/OCEAN.md): a sim point (x, y, z) is the ROMS point anchor + spatia
 At start_episode the field samples the ROMS data (RomsData.sample_index: destaggered, rotated, z-interpolated
 with the bottom rule) on a grid of nodes covering the box plus a margin - regular in x and y, and regular in
 ln(z / z0) so the log-law bottom layer is resolved - at every ROMS snapshot inside the window plus its two
-ends. A query is then one 4-D (time, z, y, x) linear interpolation in numpy; outside the node grid the
-point is clamped to it (the box is the operating region the simulator declared).
+ends (each snapshot's node values are kept for later episodes). A query is then one 4-D (time, z, y, x) linear
+interpolation, compiled for a few points and numpy for many; outside the node grid the point is clamped to it
+(the box is the operating region the simulator declared).
 """
 
 from __future__ import annotations

@@ -52,7 +52,9 @@ def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=1500)
     p.add_argument("--seed", type=int, default=3)
-    p.add_argument("overrides", nargs="*", help="Hydra overrides of the env config, e.g. current.intensity=1.0")
+    p.add_argument(
+        "overrides", nargs="*", help="Hydra overrides of the env config, e.g. current.intensity=1.0"
+    )
     a = p.parse_args(argv)
     episodes, digest = fingerprint(a.overrides, a.steps, a.seed)
     print(f"{digest[:16]}  {a.steps} steps, {episodes} episodes, seed {a.seed}: {' '.join(a.overrides)}")

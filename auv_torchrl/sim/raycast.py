@@ -281,7 +281,8 @@ class RaycastCamera:
                 self._keep, self._ray_idx, self._sub_vec, *flat.kernel_args(),
             )  # fmt: skip
         self._shade_args = (
-            self._dirs_cam, self._colour, plane_slot, self._planes, *self._tex, self._headlight, self._light_ids, self._fixed_towards, self._ambient, self._diffuse, lighting == "mujoco",
+            self._dirs_cam, self._colour, plane_slot, self._planes, *self._tex, self._headlight, self._light_ids,
+            self._fixed_towards, self._ambient, self._diffuse, lighting == "mujoco",
             self._fog, self._eye_depth, self._neg_coef, self._water255, self._water_half,
         )  # fmt: skip
 

@@ -51,17 +51,8 @@ def _euler(R: np.ndarray) -> np.ndarray:
 
 
 # the status rows _status_rows writes: flags (bool) and values (float64); a done AUV keeps the values it had
-# when it stopped, and its flags; new_terminated / new_truncated: this step's events only (not in the status)
-FLAG_KEYS = (
-    "terminated",
-    "truncated",
-    "success",
-    "collision",
-    "lost",
-    "alive",
-    "new_terminated",
-    "new_truncated",
-)
+# when it stopped, and its flags. Two more flag rows follow FLAG_KEYS': this step's terminations and truncations.
+FLAG_KEYS = ("terminated", "truncated", "success", "collision", "lost", "alive")
 FLOAT_KEYS = (
     "vertical_error",
     "lateral_error",
@@ -77,9 +68,9 @@ def _status_rows(
     pos, targets, offsets, s, lat, heading, length, pipe_top, limits, live, collided, first, timeout, prev_flags,
     prev_floats, has_prev, flags, floats,
 ):  # fmt: skip
-    """Each AUV's status after a step into flags [8, N] and floats [6, N] (FLAG_KEYS, FLOAT_KEYS), from its
-    position [N, 3] and its projection on the route (s, lat, heading); limits: standoff, success_radius,
-    max_lateral, min_vertical, max_vertical. The numpy form's operations element by element (np.clip and
+    """Each AUV's status after a step into flags [8, N] (FLAG_KEYS, then this step's terminated and truncated)
+    and floats [6, N] (FLOAT_KEYS), from its position [N, 3] and its projection on the route (s, lat, heading);
+    limits: standoff, success_radius, max_lateral, min_vertical, max_vertical. The numpy form's operations element by element (np.clip and
     np.linalg.norm's included), so states, rewards and status are bit-identical to it."""
     standoff, radius, max_lat, min_vert, max_vert = limits[0], limits[1], limits[2], limits[3], limits[4]
     for i in range(len(live)):
@@ -285,10 +276,9 @@ class PipelineTask(composer.Task):
         self._update_status(physics)
 
     def _kinematics(self, physics):
-        _, body_ids, qidx, _, _ = self._bound
         data = physics.data.ptr
-        pos = data.qpos[qidx][:, :3].copy()
-        R = data.xmat[body_ids].reshape(self.n, 3, 3)
+        pos = data.qpos[self._adr[2]]  # a new array
+        R = data.xmat[self._bound[1]].reshape(self.n, 3, 3)
         return pos, R
 
     def _update_status(self, physics, first=False):
@@ -298,7 +288,7 @@ class PipelineTask(composer.Task):
         live = ~self.done
         prev = self._status
         flags, floats = (
-            np.empty((len(FLAG_KEYS), self.n), dtype=np.bool_),
+            np.empty((len(FLAG_KEYS) + 2, self.n), dtype=np.bool_),
             np.empty((len(FLOAT_KEYS), self.n)),
         )
         prev_flags, prev_floats = self._rows if prev else (flags, floats)
@@ -308,8 +298,8 @@ class PipelineTask(composer.Task):
             live, self.collided, first, timeout, prev_flags, prev_floats, bool(prev), flags, floats,
         )  # fmt: skip
         self._rows = (flags, floats)
-        status = dict(zip(FLAG_KEYS, flags, strict=True)) | dict(zip(FLOAT_KEYS, floats, strict=True))
-        terminated, truncated = status.pop("new_terminated"), status.pop("new_truncated")
+        status = dict(zip(FLAG_KEYS, flags[:6], strict=True)) | dict(zip(FLOAT_KEYS, floats, strict=True))
+        terminated, truncated = flags[6], flags[7]
         cur = self.field.velocity(float(data.time), pos)
         pose = _euler(R)
         if prev:

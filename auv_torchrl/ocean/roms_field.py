@@ -208,8 +208,10 @@ class RomsCurrent(CurrentField):
         self._tstride = NZ * NXY * NXY
         if not np.isfinite(self._grid).all():
             raise OceanDataError(f"{self.data.name}: non-finite velocity in the operating region")
-        coef = _trilinear_coefficients(self._grid.reshape(len(knots), NZ, NXY, NXY, 3))  # [K, cells, 8, 3]
-        self._pairs = np.ascontiguousarray(np.concatenate([coef[:-1], coef[1:]], axis=2)).reshape(-1, 16, 3)
+        rows = (len(knots) - 1) * self._tstride
+        if getattr(self, "_pairs", None) is None or len(self._pairs) != rows:
+            self._pairs = np.empty((rows, 16, 3))  # 7 MB for 5 knots, reused: a fresh one costs page faults
+        self._ready = np.zeros(rows, dtype=np.bool_)  # rows are filled when a query first meets them
 
     # ---- queries -----------------------------------------------------------------------------------
     def _time(self, t: float) -> tuple[int, float]:
@@ -235,19 +237,18 @@ class RomsCurrent(CurrentField):
         if len(p) > 16:
             return scale * self._interp_many(k, ft, p)
         out = np.empty((len(p), 3))
-        _query_few(p, k * self._tstride, (1.0 - ft) * scale, ft * scale, self._map, self._pairs, out)
+        _query_few(p, k, (1.0 - ft) * scale, ft * scale, self._map, self._grid, self._pairs, self._ready, out)
         return out
 
     def _native_at_times(self, times: np.ndarray, points: np.ndarray) -> np.ndarray:
-        """The points' cells and weights once, each knot's corner values gathered once (the strength
+        """The points' cells and weights once, then one compiled pass over times x points (the strength
         quadrature: 24 times x 405 points per episode); the same arithmetic per value as _interp_many."""
         kf = [self._time(float(t)) for t in times]
         w, idx = self._corners(points)
-        g, ts = self._grid, self._tstride
-        corner = {k: g[idx + k * ts] for k in sorted({a + d for a, _ in kf for d in (0, 1)})}  # [P, 8, 3]
-        v = np.concatenate([(1.0 - ft) * corner[k] + ft * corner[k + 1] for k, ft in kf])
-        out = np.einsum("nc,ncd->nd", np.tile(w, (len(times), 1)), v)
-        return out.reshape(len(times), len(points), 3)
+        out = np.empty((len(times), len(points), 3))
+        ks, fts = np.array([k for k, _ in kf], dtype=np.intp), np.array([ft for _, ft in kf])
+        _at_times(self._grid, self._tstride, ks, fts, w, idx, out)
+        return out
 
     def _corners(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Trilinear weights [N, 8] of each point's cell corners and their node indices [N, 8] at knot 0."""
@@ -271,10 +272,12 @@ class RomsCurrent(CurrentField):
 
 
 @njit(cache=True, nogil=True)
-def _query_few(points, base, f0, f1, grid_map, pairs, out):
+def _query_few(points, k, f0, f1, grid_map, grid, pairs, ready, out):
     """out[p] = the field at points[p] ([N, 3] float64): each point's cell and its 16 monomials (1, a, b, c, ab,
     ac, bc, abc at the two times, weighted f0 = (1 - ft) scale and f1 = ft scale), dotted with that cell's
-    trilinear coefficient pairs (`pairs[base + cell]`, [16, 3]). grid_map: (ox, oy, ix, iy, iz, ln z0, z0).
+    trilinear coefficient pairs at knots k and k + 1 (`pairs[row]`, [16, 3], filled from the node grid the first
+    time a query meets it, `_fill_pair`: an episode meets a few of its ~18k rows). grid_map: (ox, oy, ix, iy, iz,
+    ln z0, z0).
     The same operations in the same order as the plain-Python loop this replaced, and the same BLAS dot as its
     numpy matmul, so the simulator's states are bit-identical to that loop's (docs/PERFORMANCE.md)."""
     ox, oy, ix, iy = grid_map[0], grid_map[1], grid_map[2], grid_map[3]
@@ -295,35 +298,57 @@ def _query_few(points, base, f0, f1, grid_map, pairs, out):
         mono = (1.0, a, b, c, ab, ac, bc, ab * c)
         for e in range(8):
             w[e], w[8 + e] = mono[e] * f0, mono[e] * f1
-        np.dot(w, pairs[base + i + NXY * j + sy * m], out[p])
+        row = k * NZ * sy + i + NXY * j + sy * m
+        if not ready[row]:
+            _fill_pair(grid, row, pairs[row])
+            ready[row] = True
+        np.dot(w, pairs[row], out[p])
 
 
-def _trilinear_coefficients(g: np.ndarray) -> np.ndarray:
-    """Node values g [K, NZ, NY, NX, 3] -> per-cell coefficients [K, NZ*NY*NX, 8, 3] of
-    v(a, b, c) = c0 + c1 a + c2 b + c3 c + c4 ab + c5 ac + c6 bc + c7 abc (a along x, b along y, c along z).
-    Cells at the last node of an axis repeat that node (zero slopes), so a point on the far edge needs no
-    special case."""
-    p = np.concatenate([g, g[:, :, :, -1:]], axis=3)
-    p = np.concatenate([p, p[:, :, -1:]], axis=2)
-    p = np.concatenate([p, p[:, -1:]], axis=1)
-    nz, ny, nx = g.shape[1:4]
+@njit(cache=True, nogil=True)
+def _at_times(grid, tstride, ks, fts, w, idx, out):
+    """out[t, p] = the field at time (knot ks[t], fraction fts[t]) and the point with cell-corner weights w[p]
+    ([P, 8]) and node indices idx[p] ([P, 8], knot 0): each corner's value interpolated in time, then summed
+    over the corners in order, as numpy's einsum did (tests/ocean: bit-identical)."""
+    for t in range(ks.shape[0]):
+        b0 = ks[t] * tstride
+        b1 = b0 + tstride
+        f0, f1 = 1.0 - fts[t], fts[t]
+        for p in range(idx.shape[0]):
+            for d in range(3):
+                acc = 0.0
+                for c in range(8):
+                    n = idx[p, c]
+                    acc += w[p, c] * (f0 * grid[n + b0, d] + f1 * grid[n + b1, d])
+                out[t, p, d] = acc
 
-    def v(di, dj, dm):
-        return p[:, dm : dm + nz, dj : dj + ny, di : di + nx]
 
-    f000, f100, f010, f110 = v(0, 0, 0), v(1, 0, 0), v(0, 1, 0), v(1, 1, 0)
-    f001, f101, f011, f111 = v(0, 0, 1), v(1, 0, 1), v(0, 1, 1), v(1, 1, 1)
-    c = [
-        f000,
-        f100 - f000,
-        f010 - f000,
-        f001 - f000,
-        f110 - f100 - f010 + f000,
-        f101 - f100 - f001 + f000,
-        f011 - f010 - f001 + f000,
-        f111 - f110 - f101 - f011 + f100 + f010 + f001 - f000,
-    ]
-    return np.stack(c, axis=4).reshape(g.shape[0], nz * ny * nx, 8, 3)
+@njit(cache=True, nogil=True)
+def _fill_pair(grid, row, out):
+    """out [16, 3] = the coefficients of v(a, b, c) = c0 + c1 a + c2 b + c3 c + c4 ab + c5 ac + c6 bc + c7 abc
+    (a along x, b along y, c along z) of cell `row` % cells at its knot (out[:8]) and the next (out[8:]), from
+    the node values grid [K * NZ * NY * NX, 3] (x fastest, then y, z, knot). A cell at the last node of an
+    axis repeats that node (zero slopes), so a point on the far edge needs no special case. Each
+    coefficient's operations are in the order of the numpy form this replaced (tests/ocean: bit-identical)."""
+    cells = NZ * NXY * NXY
+    cell = row % cells
+    m, j, i = cell // (NXY * NXY), (cell // NXY) % NXY, cell % NXY
+    di, dj, dm = (1 if i < NXY - 1 else 0), (NXY if j < NXY - 1 else 0), (NXY * NXY if m < NZ - 1 else 0)
+    for h in range(2):
+        n = row + h * cells
+        for d in range(3):
+            f000, f100, f010, f110 = grid[n, d], grid[n + di, d], grid[n + dj, d], grid[n + dj + di, d]
+            f001, f101 = grid[n + dm, d], grid[n + dm + di, d]
+            f011, f111 = grid[n + dm + dj, d], grid[n + dm + dj + di, d]
+            e = 8 * h
+            out[e, d] = f000
+            out[e + 1, d] = f100 - f000
+            out[e + 2, d] = f010 - f000
+            out[e + 3, d] = f001 - f000
+            out[e + 4, d] = f110 - f100 - f010 + f000
+            out[e + 5, d] = f101 - f100 - f001 + f000
+            out[e + 6, d] = f011 - f010 - f001 + f000
+            out[e + 7, d] = f111 - f110 - f101 - f011 + f100 + f010 + f001 - f000
 
 
 def _h_at(data: RomsData, fi, fj) -> np.ndarray:

@@ -251,3 +251,65 @@ def test_strength_quadrature_equals_queries_one_time_at_a_time():
     np.testing.assert_allclose(batched, one_by_one, rtol=1e-12, atol=1e-15)
     np.testing.assert_array_equal(batched[5], f._interp_many(*f._time(float(times[5])), pts))
     assert f.strength() == pytest.approx(0.6, rel=1e-12)
+
+
+def _numpy_pairs(g):
+    """The per-cell coefficient pairs written with numpy slices (the form the compiled kernel replaced)."""
+    p = np.concatenate([g, g[:, :, :, -1:]], axis=3)
+    p = np.concatenate([p, p[:, :, -1:]], axis=2)
+    p = np.concatenate([p, p[:, -1:]], axis=1)
+    nz, ny, nx = g.shape[1:4]
+
+    def v(di, dj, dm):
+        return p[:, dm : dm + nz, dj : dj + ny, di : di + nx]
+
+    f000, f100, f010, f110 = v(0, 0, 0), v(1, 0, 0), v(0, 1, 0), v(1, 1, 0)
+    f001, f101, f011, f111 = v(0, 0, 1), v(1, 0, 1), v(0, 1, 1), v(1, 1, 1)
+    c = [
+        f000,
+        f100 - f000,
+        f010 - f000,
+        f001 - f000,
+        f110 - f100 - f010 + f000,
+        f101 - f100 - f001 + f000,
+        f011 - f010 - f001 + f000,
+        f111 - f110 - f101 - f011 + f100 + f010 + f001 - f000,
+    ]
+    coef = np.stack(c, axis=4).reshape(g.shape[0], nz * ny * nx, 8, 3)
+    return np.concatenate([coef[:-1], coef[1:]], axis=2).reshape(-1, 16, 3)
+
+
+@pytest.mark.parametrize("time_scale", [0.4, 60.0, 250.0])
+def test_coefficient_pairs_are_numpys_bit_for_bit(time_scale):
+    """The coefficient pairs the compiled query fills on first use equal the numpy construction bit for bit
+    (signs of zero included), for windows of 2 to 12 knots, over episodes reusing the buffer (no row of an
+    earlier episode is read); and every row of a random grid with -0.0 in it."""
+    from auv_torchrl.ocean.roms_field import NXY, NZ, _fill_pair
+
+    f = make_current_field({"kind": "roms", "intensity": 0.5, "time_scale": time_scale}, BOX, DURATION)
+    rng = np.random.default_rng(1)
+    knots = set()
+    for seed in range(4):
+        f.start_episode(np.random.default_rng(seed))
+        knots.add(len(f._knot_t))
+        fresh = make_current_field(
+            {"kind": "roms", "intensity": 0.5, "time_scale": time_scale}, BOX, DURATION
+        )
+        fresh.start_episode(np.random.default_rng(seed))
+        for t in np.linspace(-1.0, DURATION + 1.0, 40):
+            pts = np.column_stack([rng.uniform(-60, 160, 3), rng.uniform(-90, 90, 3), rng.uniform(-1, 12, 3)])
+            np.testing.assert_array_equal(f.velocity(float(t), pts), fresh.velocity(float(t), pts))
+        ref = _numpy_pairs(f._grid.reshape(-1, NZ, NXY, NXY, 3))
+        assert f._pairs.shape == ref.shape and 0 < f._ready.sum() < len(ref)
+        got, want = f._pairs[f._ready], ref[f._ready]
+        np.testing.assert_array_equal(got, want)
+        assert (np.signbit(got) == np.signbit(want)).all()
+    assert min(knots) >= (2 if time_scale < 1 else 4)
+    g = np.random.default_rng(0).normal(size=(3, NZ, NXY, NXY, 3))
+    g[0, 0, 0, 0, 0] = g[1, -1, -1, -1, 2] = g[1, 3, 4, 5, 1] = -0.0
+    out = np.full((2 * NZ * NXY * NXY, 16, 3), np.nan)
+    for row in range(len(out)):
+        _fill_pair(g.reshape(-1, 3), row, out[row])
+    ref = _numpy_pairs(g)
+    np.testing.assert_array_equal(out, ref)
+    assert (np.signbit(out) == np.signbit(ref)).all()

@@ -158,7 +158,6 @@ class PipelineTask(composer.Task):
         for key in ("pixels", "current", "position", "pose"):
             obs = observable.Generic(lambda physics, k=key: self._observation(physics, k))
             obs.enabled = True
-            obs.update_interval = self._n_sub
             self._task_observables[key] = obs
 
     # ---- composer API ----------------------------------------------------------------------------

@@ -176,11 +176,16 @@ def test_out_of_range_action_is_refused(make, bad):
 
 
 def test_observation_is_the_state_after_the_step(make):
+    """Each observable is read once per control step, after its last substep (not at the other substeps)."""
     env, _ = make(["current=uniform", "current.intensity=0.5"])
     env.reset()
     task = env.task
+    reads, observe = [], task._observation
+    task._observation = lambda physics, key: reads.append(key) or observe(physics, key)
     for a in ([4, 4, 4], [2, 0, 5], [3, 1, 4]):
+        reads.clear()
         ts = env.step(np.array(a))
+        assert sorted(reads) == ["current", "pixels", "pose", "position"]
         q = env.physics.data.qpos[task._bound[2]]
         np.testing.assert_array_equal(ts.observation["position"], q[:, :3])
         cur = task.field.velocity(env.physics.data.time, q[:, :3])

@@ -21,7 +21,7 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 # section name -> (module, function, keyword arguments for --quick)
 SECTIONS = {
     "current": ("auv_torchrl.ocean.bench", "bench_current_query", {}),
-    "env": ("auv_torchrl.envs.bench", "bench_env", {"steps": 100}),
+    "env": ("auv_torchrl.envs.bench", "bench_env", {"steps": 100, "warm_episodes": 20}),
     "camera": ("auv_torchrl.sim.raycast_bench", "bench_camera", {}),
     "sac_update": ("auv_torchrl.training.bench", "bench_sac_update", {}),
     "collector": ("auv_torchrl.training.bench", "bench_collector", {}),

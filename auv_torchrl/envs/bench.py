@@ -6,6 +6,8 @@ on one thread, in alternating blocks (each block replays the same seeded episode
 simulate and render exactly the same states) so that machine load hits both alike. The wrapper's overhead is given
 three ways: from the two rates, as the median over blocks, and in-loop (TorchRL loop time outside the
 composer env's step/reset over the time inside it; the least sensitive to other load on the machine).
+It first draws `--warm-episodes` episodes (default 150) so that one-time costs (a ROMS field's snapshot samples,
+shader compilation) stay out of the steady state it times.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ def bench_env(
     overrides=("current=uniform", "current.intensity=0.5", "env.camera.size=64"),
     rounds: int = 20,
     seed: int = 0,
+    warm_episodes: int = 150,
 ) -> dict:
     import numpy as np
     import torch
@@ -53,8 +56,14 @@ def bench_env(
 
         return call
 
-    raw.reset()
-    for k in range(min(20, steps)):  # warm-up: first renders compile shaders
+    # warm-up: a ROMS field samples each snapshot on its node grid once per process (~30 ms each, kept for later
+    # episodes), which a training worker does in its first ~100 of ~1000 episodes; the first renders compile
+    # shaders. What is timed below is the steady state.
+    t0 = time.perf_counter()
+    for _ in range(warm_episodes):
+        raw.reset()
+    warm_s = time.perf_counter() - t0
+    for k in range(min(20, steps)):
         raw.step(acts[k])
 
     def run_raw(r, block):
@@ -116,6 +125,8 @@ def bench_env(
         "wrapper_overhead_in_loop_pct": round(100.0 * (t_rl - inner[0]) / inner[0], 1),
         "load_average_1min": round(os.getloadavg()[0], 2),
         "cameras_ms_per_step": round(render_ms, 2),
+        "warm_up_episodes": warm_episodes,
+        "warm_up_s": round(warm_s, 2),
         "floor_steps_per_s": 60,
         "meets_floor": bool(rl_sps >= 60 and (t_rl - inner[0]) / inner[0] <= 0.15),
     }
@@ -128,10 +139,13 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m auv_torchrl.envs.bench", description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=600)
     p.add_argument(
+        "--warm-episodes", type=int, default=150, help="episodes drawn before timing (default 150)"
+    )
+    p.add_argument(
         "overrides", nargs="*", default=["current=uniform", "current.intensity=0.5", "env.camera.size=64"]
     )
     args = p.parse_args(argv)
-    print(json.dumps(bench_env(args.steps, args.overrides), indent=2))
+    print(json.dumps(bench_env(args.steps, args.overrides, warm_episodes=args.warm_episodes), indent=2))
     return 0
 
 

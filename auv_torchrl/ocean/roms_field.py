@@ -140,6 +140,9 @@ class RomsCurrent(CurrentField):
                 f"the operating box mapped with spatial_scale {self.spatial_scale} leaves the ROMS grid: {e}"
             ) from None
         self._samples: dict[int, np.ndarray] = {}  # snapshot index -> its values at the nodes
+        self._pairs = (
+            None  # per (knot, cell) row: trilinear coefficient pairs, filled on first use (_query_few)
+        )
         self._fi, self._fj = fi, fj  # node columns (y slowest, then x); heights [NZ, columns]: z slowest
         hab = np.repeat(self._zs[:, None], NXY * NXY, axis=1)
         if self.depth_reference == "anchor":
@@ -209,7 +212,7 @@ class RomsCurrent(CurrentField):
         if not np.isfinite(self._grid).all():
             raise OceanDataError(f"{self.data.name}: non-finite velocity in the operating region")
         rows = (len(knots) - 1) * self._tstride
-        if getattr(self, "_pairs", None) is None or len(self._pairs) != rows:
+        if self._pairs is None or len(self._pairs) != rows:
             self._pairs = np.empty((rows, 16, 3))  # 7 MB for 5 knots, reused: a fresh one costs page faults
         self._ready = np.zeros(rows, dtype=np.bool_)  # rows are filled when a query first meets them
 
@@ -241,13 +244,17 @@ class RomsCurrent(CurrentField):
         return out
 
     def _native_at_times(self, times: np.ndarray, points: np.ndarray) -> np.ndarray:
-        """The points' cells and weights once, then one compiled pass over times x points (the strength
-        quadrature: 24 times x 405 points per episode); the same arithmetic per value as _interp_many."""
+        """[T, P, 3]: the points' cells and weights once, then one compiled pass over times x points (the
+        strength quadrature: 24 times x 405 points per episode)."""
         kf = [self._time(float(t)) for t in times]
+        return self._at_knots([k for k, _ in kf], [ft for _, ft in kf], points)
+
+    def _at_knots(self, ks, fts, points: np.ndarray) -> np.ndarray:
         w, idx = self._corners(points)
-        out = np.empty((len(times), len(points), 3))
-        ks, fts = np.array([k for k, _ in kf], dtype=np.intp), np.array([ft for _, ft in kf])
-        _at_times(self._grid, self._tstride, ks, fts, w, idx, out)
+        out = np.empty((len(ks), len(points), 3))
+        _at_times(
+            self._grid, self._tstride, np.array(ks, dtype=np.intp), np.array(fts, dtype=float), w, idx, out
+        )
         return out
 
     def _corners(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -264,11 +271,7 @@ class RomsCurrent(CurrentField):
 
     def _interp_many(self, k: int, ft: float, p: np.ndarray) -> np.ndarray:
         """Vectorised 4-D interpolation at one time (knot k, fraction ft)."""
-        w, idx = self._corners(p)
-        idx = idx + k * self._tstride
-        g = self._grid
-        v = (1.0 - ft) * g[idx] + ft * g[idx + self._tstride]  # [N, 8, 3]
-        return np.einsum("nc,ncd->nd", w, v)
+        return self._at_knots([k], [ft], p)[0]
 
 
 @njit(cache=True, nogil=True)
@@ -309,7 +312,7 @@ def _query_few(points, k, f0, f1, grid_map, grid, pairs, ready, out):
 def _at_times(grid, tstride, ks, fts, w, idx, out):
     """out[t, p] = the field at time (knot ks[t], fraction fts[t]) and the point with cell-corner weights w[p]
     ([P, 8]) and node indices idx[p] ([P, 8], knot 0): each corner's value interpolated in time, then summed
-    over the corners in order, as numpy's einsum did (tests/ocean: bit-identical)."""
+    over the corners in order, as the numpy einsum it replaced (tests/ocean: bit-identical)."""
     for t in range(ks.shape[0]):
         b0 = ks[t] * tstride
         b1 = b0 + tstride

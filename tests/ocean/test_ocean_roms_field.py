@@ -250,6 +250,12 @@ def test_strength_quadrature_equals_queries_one_time_at_a_time():
     one_by_one = np.stack([f.velocity(float(t), pts) / f.scale for t in times])
     np.testing.assert_allclose(batched, one_by_one, rtol=1e-12, atol=1e-15)
     np.testing.assert_array_equal(batched[5], f._interp_many(*f._time(float(times[5])), pts))
+    # bit for bit the numpy form the compiled pass replaced: corner values interpolated in time, then einsum
+    for t in times[::7]:
+        k, ft = f._time(float(t))
+        w, idx = f._corners(pts)
+        v = (1.0 - ft) * f._grid[idx + k * f._tstride] + ft * f._grid[idx + (k + 1) * f._tstride]
+        np.testing.assert_array_equal(f._interp_many(k, ft, pts), np.einsum("nc,ncd->nd", w, v))
     assert f.strength() == pytest.approx(0.6, rel=1e-12)
 
 

@@ -20,11 +20,10 @@ import numpy as np
 from numba import njit
 
 
-def letter_terms(vertical_error: np.ndarray, distance_to_target: np.ndarray, collision: np.ndarray):
-    r_d = -0.1 * np.abs(vertical_error)
-    r_t = -0.01 * distance_to_target
-    r_c = -1.0 * collision.astype(np.float64)
-    return r_d, r_t, r_c
+@njit(cache=True, nogil=True)
+def letter_terms(vertical_error, distance_to_target, collision):
+    """The letter's r_d, r_t, r_c, for arrays or (in the compiled reward) one AUV's scalars."""
+    return -0.1 * np.abs(vertical_error), -0.01 * distance_to_target, -1.0 * collision
 
 
 class RewardFn:
@@ -55,12 +54,13 @@ def _reward(
     """Both presets per AUV, in the numpy form's operations (np.clip's max-then-min included), so the rewards are
     bit-identical to it: out[i] = 0 for a done AUV."""
     for i in range(len(live)):
-        r_d, r_t, r_c = -0.1 * abs(vert[i]), -0.01 * dist[i], -1.0 * (1.0 if coll[i] else 0.0)
+        r_d, r_t, r_c = letter_terms(vert[i], dist[i], coll[i])
         if literal:
             r = _clip(r_d + r_t + r_c, 0.0, 1.0)
         else:
             phi = _clip(r_d + r_t, -1.0, 1.0) - w_lateral * abs(lat[i])
-            phi_prev = _clip(-0.1 * abs(p_vert[i]) + -0.01 * p_dist[i], -1.0, 1.0) - w_lateral * abs(p_lat[i])
+            pd, pt, _ = letter_terms(p_vert[i], p_dist[i], False)
+            phi_prev = _clip(pd + pt, -1.0, 1.0) - w_lateral * abs(p_lat[i])
             r = (phi - phi_prev) + w_progress * (frac[i] - p_frac[i])
             r = (
                 r

@@ -70,8 +70,9 @@ def _status_rows(
 ):  # fmt: skip
     """Each AUV's status after a step into flags [8, N] (FLAG_KEYS, then this step's terminated and truncated)
     and floats [6, N] (FLOAT_KEYS), from its position [N, 3] and its projection on the route (s, lat, heading);
-    limits: standoff, success_radius, max_lateral, min_vertical, max_vertical. The numpy form's operations element by element (np.clip and
-    np.linalg.norm's included), so states, rewards and status are bit-identical to it."""
+    limits: standoff, success_radius, max_lateral, min_vertical, max_vertical. The numpy form's operations
+    element by element (np.clip and np.linalg.norm's included), so states, rewards and status are bit-identical
+    to it."""
     standoff, radius, max_lat, min_vert, max_vert = limits[0], limits[1], limits[2], limits[3], limits[4]
     for i in range(len(live)):
         frac = s[i] / length

@@ -234,7 +234,7 @@ class RomsCurrent(CurrentField):
 
     def _interp(self, t: float, points: np.ndarray, scale: float) -> np.ndarray:
         """4-D linear interpolation. For a few points (the simulator's 3): one compiled pass over the points
-        (`_query_few`); numpy throughout for many points."""
+        (`_query_few`); for many, cell weights in numpy and one compiled pass (`_at_times`)."""
         k, ft = self._time(t)
         p = np.ascontiguousarray(points, dtype=np.float64)
         if len(p) > 16:

@@ -24,16 +24,16 @@ def episode_duration(env_cfg) -> float:
 
 
 def make_composer_env(env_cfg, field, seed=None):
-    """dm_control composer.Environment of a PipelineTask; `seed` seeds its numpy RandomState."""
-    from dm_control import composer
-
+    """dm_control composer Environment of a PipelineTask (auv_torchrl.sim.environment: a leaner substep);
+    `seed` seeds its numpy RandomState."""
     from auv_torchrl.sim.config import as_env_config
+    from auv_torchrl.sim.environment import Environment
     from auv_torchrl.sim.task import PipelineTask
 
     env_cfg = as_env_config(env_cfg)
     validate_env_config(env_cfg)
     task = PipelineTask(env_cfg, field)
-    return composer.Environment(
+    return Environment(
         task, random_state=seed, recompile_mjcf_every_episode=False, strip_singleton_obs_buffer_dim=True
     )
 

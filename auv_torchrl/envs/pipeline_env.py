@@ -9,7 +9,9 @@ import torch
 from tensordict import TensorDict
 from torchrl.data import Bounded, Categorical, Composite, OneHot, Unbounded
 from torchrl.envs import EnvBase
+from torchrl.envs.common import _cache_value
 
+from auv_torchrl.envs.step_mdp import FastStepMDP
 from auv_torchrl.sim import episode_duration, make_composer_env, operating_box, validate_env_config
 
 INFO_FLOAT = ("vertical_error", "lateral_error", "progress", "path_heading", "distance_to_target")
@@ -99,6 +101,12 @@ class AUVPipelineEnv(EnvBase):
         action = act.argmax(-1) if act.ndim == 2 and act.shape[-1] == 6 else act.reshape(-1)
         self._ts = self._env.step(action)
         return self._pack(self._ts, reset=False)
+
+    @property
+    @_cache_value
+    def _step_mdp(self):
+        """EnvBase's step_mdp, built in one pass (auv_torchrl.envs.step_mdp; ~45 us a step less)."""
+        return FastStepMDP(self, exclude_action=False)
 
     def _step_proc_data(self, next_tensordict):
         """EnvBase's version reshapes the rewards and fills in missing done keys: `_pack` already writes every

@@ -115,22 +115,23 @@ class AUVPipelineEnv(EnvBase):
 
     def _pack(self, ts, reset: bool) -> TensorDict:
         """One numpy block per dtype, then zero-copy tensor views: each numpy or tensordict call here costs
-        about a microsecond hot and several cold (after a render), so the wrapper makes as few as it can."""
+        about a microsecond hot and several cold (after a render), so the wrapper makes as few as it can
+        (np.array of a tuple of rows, not np.stack: the same block, ~4 us less each)."""
         dev = self.device
         st = self.task._status
         o = ts.observation
         term, trunc = st["terminated"], st["truncated"]
         done = term | trunc
         alive, done_t, term_t, trunc_t, *info_bool = torch.from_numpy(
-            np.stack((self._all_alive if reset else ~done, done, term, trunc, *map(st.get, INFO_BOOL)))[
+            np.array((self._all_alive if reset else ~done, done, term, trunc, *map(st.get, INFO_BOOL)))[
                 ..., None
             ]
         ).unbind(0)
         # info floats and the reward in one float32 block (a zero reward row at reset, left unused)
-        floats = np.stack((*map(st.get, INFO_FLOAT), self._zeros if reset else ts.reward), dtype=np.float32)
+        floats = np.array((*map(st.get, INFO_FLOAT), self._zeros if reset else ts.reward), dtype=np.float32)
         *info_float, reward = torch.from_numpy(floats[..., None]).unbind(0)
         current, position, pose = torch.from_numpy(
-            np.stack((o["current"], o["position"], o["pose"]), dtype=np.float32)
+            np.array((o["current"], o["position"], o["pose"]), dtype=np.float32)
         ).unbind(0)
         pixels = torch.from_numpy(np.ascontiguousarray(o["pixels"].transpose(0, 3, 1, 2)))
         bs = self._bs_agents

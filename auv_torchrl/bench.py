@@ -22,6 +22,7 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 SECTIONS = {
     "current": ("auv_torchrl.ocean.bench", "bench_current_query", {}),
     "env": ("auv_torchrl.envs.bench", "bench_env", {"steps": 100, "warm_episodes": 20}),
+    "env_goal": ("auv_torchrl.envs.bench", "bench_env_goal", {"steps": 200, "warm_episodes": 20}),
     "camera": ("auv_torchrl.sim.raycast_bench", "bench_camera", {}),
     "sac_update": ("auv_torchrl.training.bench", "bench_sac_update", {}),
     "collector": ("auv_torchrl.training.bench", "bench_collector", {}),

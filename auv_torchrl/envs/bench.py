@@ -132,6 +132,19 @@ def bench_env(
     }
 
 
+# issue 6's goal: >= 1000 three-AUV env steps/s per core with cameras (the fast camera, the letter's current)
+GOAL_OVERRIDES = ("current=roms", "current.intensity=0.5", "env.camera.size=32", "env.camera.backend=raycast")
+GOAL_STEPS_PER_S = 1000
+
+
+def bench_env_goal(steps: int = 1000, warm_episodes: int = 150) -> dict:
+    """`bench_env` on the goal's configuration (32x32 ray-cast cameras, ROMS current at 0.5 m/s), with the goal."""
+    result = bench_env(steps, GOAL_OVERRIDES, warm_episodes=warm_episodes)
+    result["goal_steps_per_s"] = GOAL_STEPS_PER_S
+    result["meets_goal"] = bool(result["torchrl_steps_per_s"] >= GOAL_STEPS_PER_S)
+    return result
+
+
 def main(argv=None) -> int:
     import argparse
     import json

@@ -1,0 +1,20 @@
+"""auv-bench: the sections it is asked for, a table on stdout and the same figures with the machine in JSON."""
+
+import json
+
+from auv_torchrl.bench import main
+
+
+def test_bench_writes_the_table_and_json(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    assert main(["--quick", "--only", "env_goal", "replay", "--json", str(out)]) == 0
+    table = capsys.readouterr().out
+    res = json.loads(out.read_text())
+    assert set(res) == {"machine", "env_goal", "replay"} and res["machine"]["cpus"] >= 1
+    goal = res["env_goal"]
+    assert "error" not in goal and "error" not in res["replay"], res
+    assert goal["camera"] == "32x32 raycast" and goal["n_agents"] == 3 and goal["steps"] == 200
+    assert goal["goal_steps_per_s"] == 1000
+    assert goal["meets_goal"] == (goal["torchrl_steps_per_s"] >= 1000) and goal["torchrl_steps_per_s"] > 0
+    assert "env_goal.meets_goal" in table and "replay." in table
+    assert not list(tmp_path.glob("*.tmp"))  # written whole

@@ -93,6 +93,34 @@ class PerAgentDiscreteSACLoss(DiscreteSACLoss):
         # log_prob: [*, N] expected log-probability of each agent's policy
         return -self.log_alpha.squeeze(-1) * (log_prob + self.target_entropy)
 
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """DiscreteSACLoss.forward with the critics run once over the observations.
+
+        Its qvalue_loss runs both critics on the observations; its actor_loss runs them again on the same
+        tensors with detached copies of the same parameters, for values it uses as constants. Here that second
+        call returns the first call's values, detached: the same numbers (the losses, gradients and parameters
+        are bit-identical, tested), 2 of the update's 8 network passes fewer (1.14x at batch 64,
+        docs/PERFORMANCE.md)."""
+        vmapped = self._vmap_qnetworkN0
+        online, detached = self.qvalue_network_params, self._cached_detached_qvalue_params
+        in_keys = self.qvalue_network.in_keys
+        memo = {}
+
+        def qvalues(td, params):
+            key = tuple(id(td.get(k)) for k in in_keys)
+            if params is detached and memo.get("key") == key:
+                return memo["out"].detach()
+            out = vmapped(td, params)
+            if params is online:
+                memo.update(key=key, out=out)
+            return out
+
+        self._vmap_qnetworkN0 = qvalues
+        try:
+            return super().forward(tensordict)
+        finally:
+            self._vmap_qnetworkN0 = vmapped
+
 
 def make_loss(
     actor,

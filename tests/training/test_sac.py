@@ -1,5 +1,7 @@
 """Per-agent discrete SAC: the stacked computation equals the per-agent loop; a step lowers the critic loss."""
 
+import math
+
 import pytest
 import torch
 
@@ -79,6 +81,37 @@ def test_stacked_losses_and_updates_equal_per_agent_loop(rollout):
         torch.testing.assert_close(
             stacked.loss.log_alpha[i, 0], loop.losses_[i].log_alpha, rtol=1e-5, atol=1e-6
         )
+
+
+def test_critics_run_once_over_the_observations_with_the_same_bits(rollout):
+    """PerAgentDiscreteSACLoss.forward reuses qvalue_loss's critic values in actor_loss: the same losses and
+    parameters, bit for bit, as DiscreteSACLoss.forward over three updates, with one vmapped critic call less."""
+    import types
+
+    from torchrl.objectives import DiscreteSACLoss
+
+    torch.manual_seed(5)
+    ours = SACAgents(NetSpec(image_size=16), **HP)
+    torch.manual_seed(5)
+    stock = SACAgents(NetSpec(image_size=16), **HP)
+    stock.loss.forward = types.MethodType(DiscreteSACLoss.forward, stock.loss)  # torchrl's own forward
+    calls = {}
+    for name, agents in (("ours", ours), ("stock", stock)):
+        vmapped = agents.loss._vmap_qnetworkN0
+
+        def counted(*a, _f=vmapped, _n=name):
+            calls[_n] = calls.get(_n, 0) + 1
+            return _f(*a)
+
+        agents.loss._vmap_qnetworkN0 = counted
+    for _ in range(3):
+        a, b = ours.update(rollout), stock.update(rollout)
+        for k in a:
+            assert torch.equal(a[k], b[k]), k
+    assert calls == {"ours": 6, "stock": 9}  # target, online (and stock's detached repeat) per update
+    ps, pt = dict(ours.loss.named_parameters()), dict(stock.loss.named_parameters())
+    assert all(torch.equal(ps[k], pt[k]) for k in pt)
+    assert not torch.equal(ps["log_alpha"], torch.full_like(ps["log_alpha"], math.log(0.5)))  # it learned
 
 
 def test_loss_step_lowers_critic_loss_on_fixed_batch(rollout):

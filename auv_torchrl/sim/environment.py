@@ -17,13 +17,13 @@ class Environment(composer.Environment):
     (legacy) physics step, the PhysicsError check on MuJoCo's warning counters, the task's after_substep.
 
     composer calls these through its hook dispatcher and `Physics.step`, whose context manager, integrator
-    lookup and wrappers cost ~3 us of a ~30 us substep here (docs/PERFORMANCE.md). The same MuJoCo functions
+    lookup and wrappers cost ~3 us of a ~30 us substep here (docs/SIM.md). The same MuJoCo functions
     run on the same data, so states are bit-identical (tested). Where an entity or extra hook listens to
     substeps, or the physics is not dm_control's legacy step, composer's own substep runs."""
 
     def _substep(self, action):
-        if self._lean is not self._physics:  # checked once per Physics (composer may recompile one)
-            self._lean, self._lean_ok = self._physics, self._can_be_lean()
+        if self._lean_for is not self._physics:  # checked once per Physics (composer may build a new one)
+            self._lean_for, self._lean_ok = self._physics, self._can_be_lean()
         if not self._lean_ok:
             return super()._substep(action)
         physics, proxy, rs = self._physics, self._physics_proxy, self._random_state
@@ -40,7 +40,7 @@ class Environment(composer.Environment):
             self._raise_physics_error(warnings > before)
         self._task.after_substep(proxy, rs)
 
-    _lean = _lean_ok = None
+    _lean_for = _lean_ok = None  # the Physics the check was made for, and its outcome
 
     def _can_be_lean(self) -> bool:
         physics = self._physics

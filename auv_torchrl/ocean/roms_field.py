@@ -140,9 +140,8 @@ class RomsCurrent(CurrentField):
                 f"the operating box mapped with spatial_scale {self.spatial_scale} leaves the ROMS grid: {e}"
             ) from None
         self._samples: dict[int, np.ndarray] = {}  # snapshot index -> its values at the nodes
-        self._pairs = (
-            None  # per (knot, cell) row: trilinear coefficient pairs, filled on first use (_query_few)
-        )
+        # per (knot, cell) row: trilinear coefficient pairs, filled on first use (_query_few)
+        self._pairs = None
         self._fi, self._fj = fi, fj  # node columns (y slowest, then x); heights [NZ, columns]: z slowest
         hab = np.repeat(self._zs[:, None], NXY * NXY, axis=1)
         if self.depth_reference == "anchor":

@@ -6,7 +6,8 @@ on one thread, in alternating blocks (each block replays the same seeded episode
 simulate and render exactly the same states) so that machine load hits both alike. The wrapper's overhead is given
 three ways: from the two rates, as the median over blocks, and in-loop (TorchRL loop time outside the
 composer env's step/reset over the time inside it; the least sensitive to other load on the machine).
-It first draws `--warm-episodes` episodes (default 150) so that one-time costs (a ROMS field's snapshot samples,
+`--clock cpu` times the loops by this process's CPU time instead of the wall clock (less moved by other
+processes on the machine). It first draws `--warm-episodes` episodes (default 150) so that one-time costs (a ROMS field's snapshot samples,
 shader compilation) stay out of the steady state it times.
 """
 
@@ -26,12 +27,16 @@ def bench_env(
     rounds: int = 20,
     seed: int = 0,
     warm_episodes: int = 150,
+    clock: str = "wall",
 ) -> dict:
     import numpy as np
     import torch
 
     from auv_torchrl.envs import make_env
 
+    if clock not in ("wall", "cpu"):
+        raise ValueError(f"clock must be 'wall' or 'cpu', got {clock!r}")
+    now = time.perf_counter if clock == "wall" else time.process_time  # cpu: this process's CPU time
     torch.set_num_threads(1)
     env = make_env(list(overrides), seed=seed)
     n = env.n_agents
@@ -49,9 +54,9 @@ def bench_env(
 
     def timed(fn):
         def call(*a):
-            t = time.perf_counter()
+            t = now()
             out = fn(*a)
-            inner[0] += time.perf_counter() - t
+            inner[0] += now() - t
             return out
 
         return call
@@ -69,22 +74,22 @@ def bench_env(
     def run_raw(r, block):
         raw._random_state = np.random.RandomState(seed + r)
         raw.reset()
-        t0 = time.perf_counter()
+        t0 = now()
         for k in block:
             ts = raw.step(acts[k])
             if ts.last():
                 raw.reset()
-        return time.perf_counter() - t0
+        return now() - t0
 
     def run_rl(r, block):
         env.set_seed(seed + r)
         td = env.reset()
         raw.step, raw.reset = timed(raw_step), timed(raw_reset)
-        t0 = time.perf_counter()
+        t0 = now()
         for k in block:
             td.set(("agents", "action"), onehot[k])
             _, td = env.step_and_maybe_reset(td)
-        dt = time.perf_counter() - t0
+        dt = now() - t0
         raw.step, raw.reset = raw_step, raw_reset
         return dt
 
@@ -115,6 +120,7 @@ def bench_env(
     rl_sps = n_rl / t_rl
     return {
         "n_agents": n,
+        "clock": clock,
         "camera": f"{size}x{size} {env.env_cfg.camera.backend}",
         "substeps_per_step": int(round(env.env_cfg.control_dt / env.env_cfg.physics_dt)),
         "steps": n_rl,
@@ -155,10 +161,14 @@ def main(argv=None) -> int:
         "--warm-episodes", type=int, default=150, help="episodes drawn before timing (default 150)"
     )
     p.add_argument(
+        "--clock", choices=("wall", "cpu"), default="wall", help="time the loops by wall clock or by CPU time"
+    )
+    p.add_argument(
         "overrides", nargs="*", default=["current=uniform", "current.intensity=0.5", "env.camera.size=64"]
     )
     args = p.parse_args(argv)
-    print(json.dumps(bench_env(args.steps, args.overrides, warm_episodes=args.warm_episodes), indent=2))
+    result = bench_env(args.steps, args.overrides, warm_episodes=args.warm_episodes, clock=args.clock)
+    print(json.dumps(result, indent=2))
     return 0
 
 

@@ -1,15 +1,22 @@
 """Per-agent networks of the letter's Fig. 2: a CNN over the camera image, its features concatenated with the
 current, position and pose vectors, then an MLP.
 
-`StackedAgentNet` keeps one parameter set per AUV but runs all AUVs as one stacked (vmapped) computation
-(torchrl `MultiAgentConvNet` / `MultiAgentMLP`, share_params=False, centralized=False). `LoopAgentNet` is the
-same function as a Python loop over per-agent torchrl `ConvNet` / `MLP` (reference and benchmark baseline).
+`StackedAgentNet` keeps one parameter set per AUV (torchrl `MultiAgentConvNet` / `MultiAgentMLP`,
+share_params=False, centralized=False) and runs all AUVs as one stacked computation: by default
+`grouped_forward`, grouped convolutions and batched matmuls over those stacked parameters, which also runs the
+twin critics as one computation; `grouped=False` gives the torchrl modules' own vmapped forward. `LoopAgentNet`
+is the same function as a Python loop over per-agent torchrl `ConvNet` / `MLP` (reference and benchmark
+baseline).
 """
 
 from __future__ import annotations
 
+import contextlib
+import math
+
 import torch
-from tensordict import TensorDict
+import torch.nn.functional as F
+from tensordict import TensorDict, TensorDictBase
 from torch import nn
 from torchrl.modules import MLP, ConvNet, MultiAgentConvNet, MultiAgentMLP
 
@@ -72,12 +79,12 @@ class StackedAgentNet(nn.Module):
         mlp_cells=None,
         position_scale: float = 0.02,
         height_scale: float | None = None,
-        channels_last: bool = True,
+        grouped: bool = True,
     ):
         super().__init__()
         cnn_channels = tuple(cnn_channels or DEFAULT_CNN)
         mlp_cells = tuple(mlp_cells or DEFAULT_MLP)
-        self.channels_last = channels_last  # agents_channels_last before the CNN (False: plain NCHW)
+        self.grouped = grouped  # grouped_forward (False: torchrl's vmapped modules)
         self.inputs = _Inputs(position_scale, height_scale)
         self.cnn = MultiAgentConvNet(
             n_agents, centralized=False, share_params=False, in_features=3, **_cnn_kwargs(cnn_channels)
@@ -94,9 +101,93 @@ class StackedAgentNet(nn.Module):
         )
 
     def forward(self, pixels, current, position, pose):
-        pixels = agents_channels_last(pixels) if self.channels_last else pixels
-        x, v = self.inputs(pixels, current, position, pose)
+        if self.grouped:
+            params = {"cnn": self.cnn.params, "mlp": self.mlp.params, "vec_scale": self.inputs.vec_scale}
+            return grouped_forward(params, pixels, current, position, pose)
+        x, v = self.inputs(agents_channels_last(pixels), current, position, pose)
         return self.mlp(torch.cat([self.cnn(x), v], -1))
+
+
+_pixel_scope: list = [None]  # {id: (uint8 tensor, float form)} inside `reuse_pixels`, else None
+
+
+@contextlib.contextmanager
+def reuse_pixels():
+    """Inside, each pixel tensor is converted to float once: an update converts each observation batch twice
+    (the actor and the critics; the actor and the target critics on the next observations), ~1.5 ms each at
+    batch 256. Scoped to one loss computation, whose batch does not change; outside, nothing is kept."""
+    outer = _pixel_scope[0]
+    _pixel_scope[0] = {} if outer is None else outer
+    try:
+        yield
+    finally:
+        _pixel_scope[0] = outer
+
+
+def _float_pixels(pixels: torch.Tensor) -> torch.Tensor:
+    """uint8 [*B, N, 3, H, W] -> float [B, N*3, H, W] in [0, 1], laid out in memory as [B, H, W, N*3]."""
+    scope = _pixel_scope[0]
+    if scope is not None and id(pixels) in scope:
+        return scope[id(pixels)][1]
+    n, h, w = pixels.shape[-4], pixels.shape[-2], pixels.shape[-1]
+    px = pixels.reshape(-1, n, 3, h, w)
+    x = torch.empty(px.shape[0], h, w, n, 3, dtype=torch.float32, device=pixels.device)
+    x.copy_(px.permute(0, 3, 4, 1, 2)).div_(255.0)
+    out = x.view(px.shape[0], h, w, n * 3).permute(0, 3, 1, 2)
+    if scope is not None:
+        scope[id(pixels)] = (pixels, out)  # holding the tensor keeps its id from being reused
+    return out
+
+
+def _layers(params: TensorDictBase) -> list[tuple[torch.Tensor, torch.Tensor]]:
+    """(weight, bias) of each layer of a torchrl ConvNet / MLP's stacked params, in order."""
+    return [(params[k]["weight"], params[k]["bias"]) for k in sorted(params.keys(), key=int)]
+
+
+def grouped_forward(params, pixels, current, position, pose, n_sets: int = 0) -> torch.Tensor:
+    """`StackedAgentNet`'s function on its stacked parameters, as grouped convolutions and batched matmuls.
+
+    params: {"cnn": ConvNet params, "mlp": MLP params, "vec_scale": [*S, 9]}, each leaf [*S, N, ...]. S
+    (`n_sets` dims) stacks whole parameter sets that see the same inputs: torchrl's twin critics, S = [2].
+    Returns [*S, *B, N, out]. Each conv layer is one `conv2d` with a group per (agent, set), channels-last
+    (oneDNN's NCHW grouped path is several times slower); the first layer's groups are the agents, whose
+    pixels all sets share. Vmapping the torchrl modules instead moves the vmapped dims around each op and
+    copies the pixels per critic (docs/PERFORMANCE.md). Same values within float tolerance (tested)."""
+    n, lead = pixels.shape[-4], pixels.shape[:-4]
+    convs, linears = _layers(params["cnn"]), _layers(params["mlp"])
+    sets = convs[0][0].shape[:n_sets]
+    m = math.prod(sets)
+
+    def per_group(t):  # [*S, N, ...] -> [N * M, ...], agent-major
+        t = t.movedim(n_sets, 0) if n_sets else t
+        return t.reshape(n * m, *t.shape[n_sets + 1 :])
+
+    x = _float_pixels(pixels)
+    b = x.shape[0]
+    for i, (weight, bias) in enumerate(convs):
+        weight, bias = per_group(weight), per_group(bias)
+        k = weight.shape[-1]
+        x = F.conv2d(
+            x,
+            weight.reshape(-1, *weight.shape[2:]),
+            bias.reshape(-1),
+            stride=_STRIDE,
+            padding=k // 2,
+            groups=n if i == 0 else n * m,
+        )
+        x = F.elu(x)
+    feat = x.reshape(b, n * m, -1)  # each group's [C, H', W'] flattened, as torchrl's SquashDims
+
+    vec = torch.cat([current, position, pose], -1).to(torch.float32).reshape(b, n, 9)
+    scale = params["vec_scale"].reshape(m, 9)
+    vec = (vec.unsqueeze(2) * scale).reshape(b, n * m, 9)
+    y = torch.cat([feat, vec], -1).transpose(0, 1)  # [N*M, B, in]
+    for i, (weight, bias) in enumerate(linears):
+        y = torch.baddbmm(per_group(bias).unsqueeze(1), y, per_group(weight).transpose(-1, -2))
+        if i < len(linears) - 1:
+            y = F.elu(y)
+    y = y.view(n, m, b, -1).permute(1, 2, 0, 3)  # [M, B, N, out]
+    return y.reshape(*sets, *lead, n, y.shape[-1])
 
 
 def agents_channels_last(pixels: torch.Tensor) -> torch.Tensor:

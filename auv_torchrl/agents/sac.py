@@ -16,13 +16,20 @@ import re
 from dataclasses import dataclass
 
 import torch
-from tensordict import TensorDictBase
+from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModule
 from torch import nn
 from torchrl.modules import OneHotCategorical, ProbabilisticActor
 from torchrl.objectives import DiscreteSACLoss, SoftUpdate, ValueEstimators
 
-from auv_torchrl.agents.networks import N_ACTIONS, VECTOR_KEYS, LoopAgentNet, StackedAgentNet
+from auv_torchrl.agents.networks import (
+    N_ACTIONS,
+    VECTOR_KEYS,
+    LoopAgentNet,
+    StackedAgentNet,
+    grouped_forward,
+    reuse_pixels,
+)
 
 FRONT = 4  # sim ACTIONS: 0 up, 1 down, 2 left, 3 right, 4 front, 5 back
 OBS_KEYS = [("agents", "observation", k) for k in ("pixels", *VECTOR_KEYS)]
@@ -88,6 +95,25 @@ class PerAgentDiscreteSACLoss(DiscreteSACLoss):
         super().__init__(*args, alpha_init=alpha_init, **kwargs)
         del self.log_alpha
         self.log_alpha = nn.Parameter(torch.full((n_agents, 1), math.log(alpha_init)))
+
+    def _make_vmap(self):
+        """Both critics as one grouped computation over their stacked parameters (`grouped_forward`), where
+        torchrl vmaps the critic module over them: same values within float tolerance (tested); with the
+        actor's grouped forward, 1.03-1.12x on the whole update (docs/PERFORMANCE.md)."""
+        super()._make_vmap()
+        net = self.qvalue_network.module
+        if isinstance(net, StackedAgentNet) and net.grouped:
+            self._vmap_qnetworkN0 = self._grouped_qvalues
+
+    def _grouped_qvalues(self, tensordict: TensorDictBase, params: TensorDictBase) -> TensorDictBase:
+        p = params["module"]
+        values = grouped_forward(
+            {"cnn": p["cnn", "params"], "mlp": p["mlp", "params"], "vec_scale": p["inputs", "vec_scale"]},
+            *(tensordict.get(k) for k in OBS_KEYS),
+            n_sets=1,
+        )
+        key = self.tensor_keys.action_value
+        return TensorDict({key: values}, batch_size=[*params.batch_size, *tensordict.batch_size])
 
     def _alpha_loss(self, log_prob: torch.Tensor) -> torch.Tensor:
         # log_prob: [*, N] expected log-probability of each agent's policy
@@ -214,10 +240,11 @@ class SACAgents(nn.Module):
 
     def losses(self, batch: TensorDictBase, actor: bool = True) -> dict[str, torch.Tensor]:
         """Per-agent losses [N] on a sampled batch (dead rows masked out); actor=False: the critics' only."""
-        if actor:
-            out = self.loss(batch)
-        else:  # the actor and temperature losses need a forward pass of their own: skip it
-            out = {"loss_qvalue": self.loss.qvalue_loss(batch)[0]}
+        with reuse_pixels():
+            if actor:
+                out = self.loss(batch)
+            else:  # the actor and temperature losses need a forward pass of their own: skip it
+                out = {"loss_qvalue": self.loss.qvalue_loss(batch)[0]}
         mask = batch.get(ALIVE_KEY).reshape(out["loss_qvalue"].shape)
         res = {k: masked_agent_mean(v, mask) for k, v in out.items()}
         res["alpha"] = self.loss.log_alpha.detach().exp().reshape(-1)

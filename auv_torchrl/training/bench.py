@@ -29,30 +29,31 @@ def _time(fn, reps: int) -> float:
 
 
 def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3) -> dict:
-    """ms per SAC update of all 3 agents: one stacked update (pixels laid out channels-last over the agents'
-    channels, as trained, and plain NCHW) vs a Python loop of 3 per-agent updates; alternated, best of two."""
+    """ms per SAC update of all 3 agents: one stacked update (grouped convolutions, as trained, and the torchrl
+    modules' vmapped forward) vs a Python loop of 3 per-agent updates; alternated, best of two."""
     from auv_torchrl.agents.networks import StackedAgentNet
 
-    def set_layout(agents, channels_last: bool):
+    def stacked_agents(spec, grouped: bool) -> SACAgents:
+        agents = SACAgents(spec, **HP)
         for m in agents.modules():
             if isinstance(m, StackedAgentNet):
-                m.channels_last = channels_last
+                m.grouped = grouped
+        agents.loss._make_vmap()  # the critics: grouped, or torchrl's vmap
+        return agents
 
     out = {"agents": 3, "torch_threads": torch.get_num_threads()}
     for size, batch in ((s, b) for s in sizes for b in batches):
         spec = NetSpec(image_size=size)
         td = _fake_replay_batch(batch, size)
-        stacked = SACAgents(spec, **HP)
-        loop = LoopSACAgents(spec, **HP)
+        runs = {
+            "stacked_ms": stacked_agents(spec, True).update,
+            "stacked_vmap_ms": stacked_agents(spec, False).update,
+            "loop_ms": LoopSACAgents(spec, **HP).update,
+        }
         best = {}
         for _ in range(2):
-            set_layout(stacked, False)
-            t_nchw = _time(partial(stacked.update, td), reps)
-            set_layout(stacked, True)
-            t_stack = _time(partial(stacked.update, td), reps)
-            t_loop = _time(partial(loop.update, td), reps)
-            for k, v in (("stacked_ms", t_stack), ("stacked_nchw_ms", t_nchw), ("loop_ms", t_loop)):
-                best[k] = min(v, best.get(k, float("inf")))
+            for k, update in runs.items():
+                best[k] = min(_time(partial(update, td), reps), best.get(k, float("inf")))
         out[f"{size}x{size}_batch{batch}"] = {k: round(v, 1) for k, v in best.items()} | {
             "loop_over_stacked": round(best["loop_ms"] / best["stacked_ms"], 2)
         }

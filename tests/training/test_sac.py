@@ -49,14 +49,81 @@ def test_agents_channels_last_layout(shape):
     assert y.stride()[-4:] == (c, 1, w * n * c, n * c)
 
 
-def test_stacked_net_layouts_compute_the_same_function():
+def test_grouped_forward_equals_torchrl_vmapped_modules():
+    """The default grouped convolutions compute what vmapping torchrl's MultiAgentConvNet / MLP computes:
+    values and parameter gradients, for a batch, one observation and [T, B] leading dims."""
     torch.manual_seed(0)
     net = StackedAgentNet(3, 16)
     px = torch.randint(0, 256, (4, 3, 3, 16, 16), dtype=torch.uint8)
     vec = [torch.randn(4, 3, 3) for _ in range(3)]
-    a = net(px, *vec)
-    net.channels_last = False  # plain NCHW into the grouped convolution (auv-bench's comparison)
-    torch.testing.assert_close(net(px, *vec), a, rtol=1e-5, atol=1e-5)
+    grads = []
+    for grouped in (True, False):
+        net.grouped = grouped
+        net.zero_grad()
+        out = net(px, *vec)
+        (out * torch.linspace(-1, 1, out.numel()).view(out.shape)).sum().backward()
+        grads.append({k: p.grad.clone() for k, p in net.named_parameters()})
+        outs = (
+            out,
+            net(px[1], *(v[1] for v in vec)),
+            net(px.view(2, 2, 3, 3, 16, 16), *(v.view(2, 2, 3, 3) for v in vec)),
+        )
+        if grouped:
+            ref = outs
+        else:
+            for a, b in zip(ref, outs, strict=True):
+                torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-6)
+    assert ref[1].shape == (3, 6) and ref[2].shape == (2, 2, 3, 6)
+    assert grads[0].keys() == grads[1].keys() and len(grads[0]) == 12
+    for k in grads[0]:
+        torch.testing.assert_close(grads[0][k], grads[1][k], rtol=1e-4, atol=1e-6)
+
+
+def test_grouped_twin_critics_equal_torchrl_vmap(rollout):
+    """The loss runs both critics as one grouped computation over their stacked parameters: the same action
+    values and gradients as torchrl's vmap of the critic module over those parameters."""
+    from torchrl.objectives.utils import _vmap_func
+
+    torch.manual_seed(6)
+    agents = SACAgents(NetSpec(image_size=16), **HP)
+    loss = agents.loss
+    assert loss._vmap_qnetworkN0 == loss._grouped_qvalues
+    td = rollout.select(*loss.qvalue_network.in_keys)
+    params = [p for p in loss.qvalue_network_params.values(True, True) if p.requires_grad]
+    key = ("agents", "action_value")
+    grouped = loss._vmap_qnetworkN0(td, loss.qvalue_network_params).get(key)
+    g_grouped = torch.autograd.grad(grouped.square().sum(), params)
+    net = loss.qvalue_network.module
+    net.grouped = False
+    vmapped = _vmap_func(loss.qvalue_network, (None, 0))(td, loss.qvalue_network_params).get(key)
+    g_vmapped = torch.autograd.grad(vmapped.square().sum(), params)
+    assert grouped.shape == (2, *rollout.batch_size, 3, 6)
+    torch.testing.assert_close(grouped, vmapped, rtol=1e-5, atol=1e-6)
+    assert not torch.allclose(grouped[0], grouped[1])  # two critics, each its own parameters
+    assert len(params) == 12
+    for a, b in zip(g_grouped, g_vmapped, strict=True):
+        torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-6)
+
+
+def test_reuse_pixels_converts_each_tensor_once_inside_its_scope_only():
+    from auv_torchrl.agents.networks import _float_pixels, _pixel_scope, reuse_pixels
+
+    px = torch.randint(0, 256, (5, 3, 3, 8, 8), dtype=torch.uint8)
+    ref = (px.float() / 255).reshape(5, 9, 8, 8)
+    outside = _float_pixels(px)
+    torch.testing.assert_close(outside, ref, rtol=0, atol=0)
+    assert outside.is_contiguous(memory_format=torch.channels_last)
+    assert _float_pixels(px) is not outside  # nothing kept outside a scope
+    with reuse_pixels():
+        a = _float_pixels(px)
+        with reuse_pixels():
+            assert _float_pixels(px) is a  # nested scopes share the outer one
+        other = px.clone()
+        b = _float_pixels(other)
+        assert _float_pixels(px) is a and _float_pixels(other) is b and b is not a
+        torch.testing.assert_close(a, ref, rtol=0, atol=0)
+    assert _pixel_scope[0] is None
+    assert _float_pixels(px) is not a
 
 
 def test_stacked_losses_and_updates_equal_per_agent_loop(rollout):

@@ -175,7 +175,7 @@ def grouped_forward(params, pixels, current, position, pose, n_sets: int = 0) ->
             padding=k // 2,
             groups=n if i == 0 else n * m,
         )
-        x = F.elu(x)
+        x = F.elu(x, inplace=True)  # conv2d's backward needs its input, ELU's its result: 1.05x
     feat = x.reshape(b, n * m, -1)  # each group's [C, H', W'] flattened, as torchrl's SquashDims
 
     vec = torch.cat([current, position, pose], -1).to(torch.float32).reshape(b, n, 9)
@@ -185,7 +185,7 @@ def grouped_forward(params, pixels, current, position, pose, n_sets: int = 0) ->
     for i, (weight, bias) in enumerate(linears):
         y = torch.baddbmm(per_group(bias).unsqueeze(1), y, per_group(weight).transpose(-1, -2))
         if i < len(linears) - 1:
-            y = F.elu(y)
+            y = F.elu(y, inplace=True)
     y = y.view(n, m, b, -1).permute(1, 2, 0, 3)  # [M, B, N, out]
     return y.reshape(*sets, *lead, n, y.shape[-1])
 

@@ -97,15 +97,18 @@ class PerAgentDiscreteSACLoss(DiscreteSACLoss):
         self.log_alpha = nn.Parameter(torch.full((n_agents, 1), math.log(alpha_init)))
 
     def _make_vmap(self):
-        """Both critics as one grouped computation over their stacked parameters (`grouped_forward`), where
-        torchrl vmaps the critic module over them: same values within float tolerance (tested); with the
-        actor's grouped forward, 1.03-1.12x on the whole update (docs/PERFORMANCE.md)."""
+        """Both critics as one grouped computation over their stacked parameters (`grouped_forward`) where
+        torchrl vmaps the critic module over them, unless the critic is `grouped=False`: same values within
+        float tolerance (tested); with the actor's grouped forward, 1.03-1.12x on the whole update
+        (docs/PERFORMANCE.md)."""
         super()._make_vmap()
-        net = self.qvalue_network.module
-        if isinstance(net, StackedAgentNet) and net.grouped:
-            self._vmap_qnetworkN0 = self._grouped_qvalues
+        self._vmapped_qvalues = self._vmap_qnetworkN0
+        self._vmap_qnetworkN0 = self._qvalues
 
-    def _grouped_qvalues(self, tensordict: TensorDictBase, params: TensorDictBase) -> TensorDictBase:
+    def _qvalues(self, tensordict: TensorDictBase, params: TensorDictBase) -> TensorDictBase:
+        net = self.qvalue_network.module
+        if not (isinstance(net, StackedAgentNet) and net.grouped):
+            return self._vmapped_qvalues(tensordict, params)
         p = params["module"]
         values = grouped_forward(
             {"cnn": p["cnn", "params"], "mlp": p["mlp", "params"], "vec_scale": p["inputs", "vec_scale"]},

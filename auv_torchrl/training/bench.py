@@ -37,8 +37,7 @@ def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3) -> dict:
         agents = SACAgents(spec, **HP)
         for m in agents.modules():
             if isinstance(m, StackedAgentNet):
-                m.grouped = grouped
-        agents.loss._make_vmap()  # the critics: grouped, or torchrl's vmap
+                m.grouped = grouped  # the actor's and the critics' (the loss reads it per call)
         return agents
 
     out = {"agents": 3, "torch_threads": torch.get_num_threads()}

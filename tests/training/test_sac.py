@@ -87,7 +87,6 @@ def test_grouped_twin_critics_equal_torchrl_vmap(rollout):
     torch.manual_seed(6)
     agents = SACAgents(NetSpec(image_size=16), **HP)
     loss = agents.loss
-    assert loss._vmap_qnetworkN0 == loss._grouped_qvalues
     td = rollout.select(*loss.qvalue_network.in_keys)
     params = [p for p in loss.qvalue_network_params.values(True, True) if p.requires_grad]
     key = ("agents", "action_value")
@@ -95,7 +94,10 @@ def test_grouped_twin_critics_equal_torchrl_vmap(rollout):
     g_grouped = torch.autograd.grad(grouped.square().sum(), params)
     net = loss.qvalue_network.module
     net.grouped = False
-    vmapped = _vmap_func(loss.qvalue_network, (None, 0))(td, loss.qvalue_network_params).get(key)
+    vmapped = loss._vmap_qnetworkN0(td, loss.qvalue_network_params).get(key)  # now torchrl's own vmap
+    torch.testing.assert_close(
+        vmapped, _vmap_func(loss.qvalue_network, (None, 0))(td, loss.qvalue_network_params).get(key)
+    )
     g_vmapped = torch.autograd.grad(vmapped.square().sum(), params)
     assert grouped.shape == (2, *rollout.batch_size, 3, 6)
     torch.testing.assert_close(grouped, vmapped, rtol=1e-5, atol=1e-6)

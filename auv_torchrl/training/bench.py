@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import os
+import statistics
 import time
 from functools import partial
 
@@ -28,9 +29,11 @@ def _time(fn, reps: int) -> float:
     return (time.perf_counter() - t0) / reps * 1000.0
 
 
-def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3) -> dict:
+def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3, rounds: int = 5) -> dict:
     """ms per SAC update of all 3 agents: one stacked update (grouped convolutions, as trained, and the torchrl
-    modules' vmapped forward) vs a Python loop of 3 per-agent updates; alternated, best of two."""
+    modules' vmapped forward) vs a Python loop of 3 per-agent updates. The three alternate, `reps` updates each,
+    over `rounds` rounds; medians, and the median of each round's loop / stacked ratio (a shared host's speed
+    drifts within seconds, so a ratio within a round is the steadier figure)."""
     from auv_torchrl.agents.networks import StackedAgentNet
 
     def stacked_agents(spec, grouped: bool) -> SACAgents:
@@ -40,7 +43,7 @@ def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3) -> dict:
                 m.grouped = grouped  # the actor's and the critics' (the loss reads it per call)
         return agents
 
-    out = {"agents": 3, "torch_threads": torch.get_num_threads()}
+    out = {"agents": 3, "torch_threads": torch.get_num_threads(), "rounds": rounds}
     for size, batch in ((s, b) for s in sizes for b in batches):
         spec = NetSpec(image_size=size)
         td = _fake_replay_batch(batch, size)
@@ -49,12 +52,13 @@ def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3) -> dict:
             "stacked_vmap_ms": stacked_agents(spec, False).update,
             "loop_ms": LoopSACAgents(spec, **HP).update,
         }
-        best = {}
-        for _ in range(2):
+        times = {k: [] for k in runs}
+        for _ in range(rounds):
             for k, update in runs.items():
-                best[k] = min(_time(partial(update, td), reps), best.get(k, float("inf")))
-        out[f"{size}x{size}_batch{batch}"] = {k: round(v, 1) for k, v in best.items()} | {
-            "loop_over_stacked": round(best["loop_ms"] / best["stacked_ms"], 2)
+                times[k].append(_time(partial(update, td), reps))
+        ratios = [lp / st for lp, st in zip(times["loop_ms"], times["stacked_ms"], strict=True)]
+        out[f"{size}x{size}_batch{batch}"] = {k: round(statistics.median(v), 1) for k, v in times.items()} | {
+            "loop_over_stacked": round(statistics.median(ratios), 2)
         }
     return out
 

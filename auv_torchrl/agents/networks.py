@@ -62,9 +62,12 @@ class _Inputs(nn.Module):
         self.register_buffer("vec_scale", torch.tensor(scale))
 
     def forward(self, pixels, current, position, pose):
-        x = pixels.to(torch.float32) / 255.0
-        v = torch.cat([current, position, pose], -1).to(torch.float32) * self.vec_scale
-        return x, v
+        return pixels.to(torch.float32) / 255.0, _vectors(current, position, pose) * self.vec_scale
+
+
+def _vectors(current, position, pose) -> torch.Tensor:
+    """Three [*, N, 3] vectors -> one float [*, N, 9], before `vec_scale`."""
+    return torch.cat([current, position, pose], -1).to(torch.float32)
 
 
 class StackedAgentNet(nn.Module):
@@ -132,6 +135,7 @@ def _float_pixels(pixels: torch.Tensor) -> torch.Tensor:
     n, h, w = pixels.shape[-4], pixels.shape[-2], pixels.shape[-1]
     px = pixels.reshape(-1, n, 3, h, w)
     x = torch.empty(px.shape[0], h, w, n, 3, dtype=torch.float32, device=pixels.device)
+    # written into its layout, not agents_channels_last + .to: that gives a batch of 1 other strides (other bits)
     x.copy_(px.permute(0, 3, 4, 1, 2)).div_(255.0)
     out = x.view(px.shape[0], h, w, n * 3).permute(0, 3, 1, 2)
     if scope is not None:
@@ -178,9 +182,8 @@ def grouped_forward(params, pixels, current, position, pose, n_sets: int = 0) ->
         x = F.elu(x, inplace=True)  # conv2d's backward needs its input, ELU's its result: 1.05x
     feat = x.reshape(b, n * m, -1)  # each group's [C, H', W'] flattened, as torchrl's SquashDims
 
-    vec = torch.cat([current, position, pose], -1).to(torch.float32).reshape(b, n, 9)
-    scale = params["vec_scale"].reshape(m, 9)
-    vec = (vec.unsqueeze(2) * scale).reshape(b, n * m, 9)
+    vec = _vectors(current, position, pose).reshape(b, n, 1, 9) * params["vec_scale"].reshape(m, 9)
+    vec = vec.reshape(b, n * m, 9)
     y = torch.cat([feat, vec], -1).transpose(0, 1)  # [N*M, B, in]
     for i, (weight, bias) in enumerate(linears):
         y = torch.baddbmm(per_group(bias).unsqueeze(1), y, per_group(weight).transpose(-1, -2))

@@ -23,6 +23,7 @@ from auv_torchrl.agents.sac import NetSpec, SACAgents
 from auv_torchrl.errors import CheckpointError, WorkerError
 from auv_torchrl.training.factories import build_env, env_factory, policy_factory
 from auv_torchrl.training.logging import log_eval_table, log_eval_video, make_logger, restore_wandb_mode
+from auv_torchrl.training.memory import retain_freed_memory
 from auv_torchrl.training.replay import CompactReplay
 from auv_torchrl.training.validate import check_config
 
@@ -141,6 +142,7 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
     """Run (or continue from `resume_path`, a checkpoint or rotation dir) one training job in `run_dir`."""
     check_config(cfg)
     torch.set_num_threads(int(cfg.collector.torch_threads))
+    retain_freed_memory()  # no page faults on each update's re-allocated activations (training/memory.py)
     torch.manual_seed(int(cfg.seed))
     agents = make_agents(cfg)
     if resume_path is None and cfg.get("init_from"):  # before the run dir exists: a bad one leaves nothing

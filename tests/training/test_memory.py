@@ -1,0 +1,41 @@
+"""retain_freed_memory: a SAC update's freed and re-allocated activations stop costing page faults (real glibc,
+real updates, each mode in a fresh process: the setting is process-wide)."""
+
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+CODE = textwrap.dedent(
+    """
+    import resource, sys, torch
+    torch.set_num_threads(1)
+    if sys.argv[1] == "retain":
+        from auv_torchrl.training.memory import retain_freed_memory
+        assert retain_freed_memory()
+    from auv_torchrl.agents.sac import NetSpec, SACAgents
+    from auv_torchrl.training.bench import HP, _fake_replay_batch
+    td = _fake_replay_batch(128, 32)
+    agents = SACAgents(NetSpec(image_size=32), **HP)
+    for _ in range(2):
+        agents.update(td)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    for _ in range(5):
+        agents.update(td)
+    print((resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before) / 5)
+    """
+)
+
+
+def _faults_per_update(mode: str) -> float:
+    out = subprocess.run([sys.executable, "-c", CODE, mode], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    return float(out.stdout.split()[-1])
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's mallopt")
+def test_an_updates_activations_stop_page_faulting():
+    default, retained = _faults_per_update("default"), _faults_per_update("retain")
+    # measured on the 2-core VM: 4,100-5,500 faults per update by default, 150-230 retained
+    assert default > 1000 and retained * 5 < default, (default, retained)

@@ -12,7 +12,7 @@ next update needs anyway.
 from __future__ import annotations
 
 import ctypes
-import sys
+import platform
 
 _M_TRIM_THRESHOLD = -1
 _M_MMAP_THRESHOLD = -3
@@ -22,7 +22,7 @@ TRIM_THRESHOLD = (1 << 31) - 1  # mallopt takes an int
 
 def retain_freed_memory() -> bool:
     """Set glibc's mmap and trim thresholds for this process; False where there is no glibc (macOS, musl)."""
-    if not sys.platform.startswith("linux"):
+    if platform.libc_ver()[0] != "glibc":
         return False
     try:
         mallopt = ctypes.CDLL("libc.so.6").mallopt

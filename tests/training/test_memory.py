@@ -1,6 +1,7 @@
 """retain_freed_memory: a SAC update's freed and re-allocated activations stop costing page faults (real glibc,
 real updates, each mode in a fresh process: the setting is process-wide)."""
 
+import platform
 import subprocess
 import sys
 import textwrap
@@ -34,7 +35,7 @@ def _faults_per_update(mode: str) -> float:
     return float(out.stdout.split()[-1])
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's mallopt")
+@pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="glibc's mallopt")
 def test_an_updates_activations_stop_page_faulting():
     default, retained = _faults_per_update("default"), _faults_per_update("retain")
     # measured on the 2-core VM: 4,100-5,500 faults per update by default, 150-230 retained

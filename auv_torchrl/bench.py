@@ -94,9 +94,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quick", action="store_true", help="fewer repetitions (noisier figures)")
     p.add_argument("--json", type=Path, help="write all figures and the machine to this JSON file")
     args = p.parse_args(argv)
-    from auv_torchrl.training.memory import retain_freed_memory
-
-    results = {"machine": {**machine(), "retain_freed_memory": retain_freed_memory()}}  # as auv-train
+    results = {"machine": machine()}
     for name in args.only or SECTIONS:
         print(f"[auv-bench] {name} ...", file=sys.stderr, flush=True)
         results[name] = run_section(name, args.quick)

@@ -35,6 +35,9 @@ def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3, rounds: i
     over `rounds` rounds; medians, and the median of each round's loop / stacked ratio (a shared host's speed
     drifts within seconds, so a ratio within a round is the steadier figure)."""
     from auv_torchrl.agents.networks import StackedAgentNet
+    from auv_torchrl.training.memory import retain_freed_memory
+
+    retained = retain_freed_memory()  # as auv-train's learner does (process-wide, so every update below)
 
     def stacked_agents(spec, grouped: bool) -> SACAgents:
         agents = SACAgents(spec, **HP)
@@ -43,7 +46,12 @@ def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3, rounds: i
                 m.grouped = grouped  # the actor's and the critics' (the loss reads it per call)
         return agents
 
-    out = {"agents": 3, "torch_threads": torch.get_num_threads(), "rounds": rounds}
+    out = {
+        "agents": 3,
+        "torch_threads": torch.get_num_threads(),
+        "rounds": rounds,
+        "retain_freed_memory": retained,
+    }
     for size, batch in ((s, b) for s in sizes for b in batches):
         spec = NetSpec(image_size=size)
         td = _fake_replay_batch(batch, size)

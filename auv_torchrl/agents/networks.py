@@ -170,15 +170,9 @@ def grouped_forward(params, pixels, current, position, pose, n_sets: int = 0) ->
     b = x.shape[0]
     for i, (weight, bias) in enumerate(convs):
         weight, bias = per_group(weight), per_group(bias)
-        k = weight.shape[-1]
-        x = F.conv2d(
-            x,
-            weight.reshape(-1, *weight.shape[2:]),
-            bias.reshape(-1),
-            stride=_STRIDE,
-            padding=k // 2,
-            groups=n if i == 0 else n * m,
-        )
+        first = i == 0 and torch.is_grad_enabled() and not x.requires_grad
+        conv = _FirstConv.apply if first else _conv
+        x = conv(x, weight.reshape(-1, *weight.shape[2:]), bias.reshape(-1), n if i == 0 else n * m)
         x = F.elu(x, inplace=True)  # conv2d's backward needs its input, ELU's its result: 1.05x
     feat = x.reshape(b, n * m, -1)  # each group's [C, H', W'] flattened, as torchrl's SquashDims
 
@@ -191,6 +185,51 @@ def grouped_forward(params, pixels, current, position, pose, n_sets: int = 0) ->
             y = F.elu(y, inplace=True)
     y = y.view(n, m, b, -1).permute(1, 2, 0, 3)  # [M, B, N, out]
     return y.reshape(*sets, *lead, n, y.shape[-1])
+
+
+def _conv(x, weight, bias, groups):
+    return F.conv2d(x, weight, bias, stride=_STRIDE, padding=weight.shape[-1] // 2, groups=groups)
+
+
+class _FirstConv(torch.autograd.Function):
+    """The first layer's grouped convolution, its weight gradient computed group by group.
+
+    The pixels need no gradient, so the backward is the weights' alone. oneDNN runs the grouped one over 3 input
+    channels per group on its gemm path, 2-5x slower than a plain convolution's per group (AMD EPYC, batch 256,
+    2 threads: actor 21 vs 4.4 ms, critics 22 vs 12 ms; 1.11-1.19x on the update, docs/TRAINING.md). Same
+    gradient within float tolerance (tested against the vmapped modules)."""
+
+    @staticmethod
+    def forward(x, weight, bias, groups):
+        return _conv(x, weight, bias, groups)
+
+    @staticmethod
+    def setup_context(ctx, inputs, output):
+        x, weight, _, ctx.groups = inputs
+        ctx.save_for_backward(x, weight)
+
+    @staticmethod
+    def backward(ctx, grad):
+        x, weight = ctx.saved_tensors
+        g, k = ctx.groups, weight.shape[-1]
+        ci, co = x.shape[1] // g, weight.shape[0] // g
+        grads = [
+            torch.ops.aten.convolution_backward(
+                grad[:, j * co : (j + 1) * co],
+                x[:, j * ci : (j + 1) * ci],
+                weight[j * co : (j + 1) * co],
+                [co],
+                [_STRIDE] * 2,
+                [k // 2] * 2,
+                [1, 1],
+                False,
+                [0, 0],
+                1,
+                [False, True, True],
+            )[1:]
+            for j in range(g)
+        ]
+        return None, torch.cat([w for w, _ in grads]), torch.cat([b for _, b in grads]), None
 
 
 def agents_channels_last(pixels: torch.Tensor) -> torch.Tensor:

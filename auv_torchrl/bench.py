@@ -58,11 +58,16 @@ def run_section(name: str, quick: bool) -> dict:
         fn = getattr(importlib.import_module(module), func)
     except (ImportError, AttributeError) as exc:
         return {"error": f"not available: {exc}"}
+    import torch
+
+    threads = torch.get_num_threads()  # a section's own setting (env: one core) must not leak into the next
     start = time.perf_counter()
     try:
         result = fn(**(quick_kwargs if quick else {}))
     except Exception as exc:  # a failing section must not hide the others' figures
         return {"error": f"{type(exc).__name__}: {exc}"}
+    finally:
+        torch.set_num_threads(threads)
     result = dict(result)
     result["section_wall_s"] = round(time.perf_counter() - start, 2)
     return result

@@ -2,12 +2,20 @@
 
 import json
 
+import torch
+
 from auv_torchrl.bench import main
 
 
 def test_bench_writes_the_table_and_json(tmp_path, capsys):
     out = tmp_path / "bench.json"
-    assert main(["--quick", "--only", "env_goal", "replay", "--json", str(out)]) == 0
+    threads = torch.get_num_threads()
+    torch.set_num_threads(2)  # env_goal times one core; sections after it must get the process's threads back
+    try:
+        assert main(["--quick", "--only", "env_goal", "replay", "--json", str(out)]) == 0
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(threads)
     table = capsys.readouterr().out
     res = json.loads(out.read_text())
     assert set(res) == {"machine", "env_goal", "replay"} and res["machine"]["cpus"] >= 1

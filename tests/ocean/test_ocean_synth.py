@@ -151,8 +151,10 @@ def test_info_and_probe_cli_on_the_packaged_file():
 
 
 def test_packaged_file_is_what_synth_writes(tmp_path):
-    """The shipped default is reproducible: `auv-ocean synth OUT --seed 0 --days 3` writes the same data."""
+    """The shipped default is reproducible: `auv-ocean synth OUT --seed 0 --days 3` writes the same data, to the
+    last bits that numpy's SIMD exp / sin leave to the CPU (the bathymetry h: 18 of 1600 values 1-2 ulp apart
+    between an AVX-512 and an AVX2 machine; everything else bit-identical there)."""
     out = tmp_path / "again.nc"
     assert main(["synth", str(out), "--seed", "0", "--days", "3"]) == 0
     for name in ("h", "mask_rho", "lon_rho", "ocean_time", "u", "v", "w", "zeta"):
-        np.testing.assert_array_equal(read(out, name), read(DEFAULT_ROMS_FILE, name))
+        np.testing.assert_array_max_ulp(read(out, name), read(DEFAULT_ROMS_FILE, name), maxulp=4)

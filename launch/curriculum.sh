@@ -10,10 +10,14 @@
 #   SELECT=agent WARM=1.0 WARMUP_UPDATES=2000 KEEP=3 bash launch/curriculum.sh   # the per-AUV procedure
 #     (docs/RESULTS.md): each warm start begins at the checkpoint of its parent best on validation, and each
 #     cell's policy is chosen per AUV among the kept checkpoints of the base and of the stages on the way to it
+#   POOL=all SELECT=agent WARM=1.0 ... bash launch/curriculum.sh   # the same, every stage's checkpoints in each pool
 # Settings: see launch/common.sh, plus BASE, BASE_FRAMES, STEP_FRAMES, BASE_RUN, WARM (comma-separated, default
 # every intensity but BASE), WARMUP_UPDATES (algo.critic_warmup_updates of the warm-started stages) and KEEP
 # (checkpoint.keep of every stage); FRAMES is not used. With SELECT=1|agent (select_pool in launch/common.sh)
 # the candidates at an intensity are validated there; the choice lies in $SWEEP_DIR/select/i<intensity>_s<seed>/.
+# POOL says whose kept checkpoints are candidates for a cell's policy: chain (default) the base's and those of the
+# stages on the way out to its intensity; all the base's and every stage's of the seed. A warm start is chosen
+# among the chain's either way. With POOL=all the cells' choices lie in select/i<intensity>_s<seed>_all/.
 # Stages run one after another (each needs the one before); a stage whose policy.pt exists is kept, so a
 # rerun with the same SWEEP_DIR continues after a failure. Layout: $SWEEP_DIR/train/i<intensity>_s<seed>/
 # {policy.pt,eval.json,...}; an intensity without a stage: $SWEEP_DIR/transfer/i<intensity>_s<seed>/eval.json
@@ -26,11 +30,14 @@ BASE_RUN="${BASE_RUN:-}"
 WARM="${WARM:-}"
 WARMUP_UPDATES="${WARMUP_UPDATES:-}"
 KEEP="${KEEP:-}"
+POOL="${POOL:-chain}"
 SWEEP_DIR="${SWEEP_DIR:-multirun/curriculum/$(date -u +%Y-%m-%d_%H-%M-%S)}"
 GROUP="${GROUP:-curriculum-$(basename "$SWEEP_DIR")}"
 [[ "$LAUNCHER" == slurm ]] && { echo "curriculum: LAUNCHER=slurm is not supported (stages are sequential)" >&2; exit 2; }
 [[ -n "$FRAMES" ]] && { echo "curriculum: FRAMES is not used here; set BASE_FRAMES and STEP_FRAMES" >&2; exit 2; }
 [[ -n "$BASE_RUN" && "$SEEDS" == *,* ]] && { echo "curriculum: BASE_RUN is one run: give one seed" >&2; exit 2; }
+case "$POOL" in chain | all) ;; *) echo "curriculum: unknown POOL=$POOL (chain | all)" >&2; exit 2 ;; esac
+[[ "$POOL" == all && "${SELECT:-0}" == 0 ]] && { echo "curriculum: POOL=all needs SELECT=1 or agent" >&2; exit 2; }
 [[ -z "$BASE_RUN" || -f "$BASE_RUN/policy.pt" ]] || { echo "curriculum: BASE_RUN=$BASE_RUN has no policy.pt" >&2; exit 2; }
 # the stages: "INTENSITY FROM" lines, FROM empty for the base; outward from BASE on both sides
 PLAN="$("$PY" - "$INTENSITIES" "$BASE" "$WARM" <<'PYEOF'
@@ -77,20 +84,23 @@ train_stage() {  # train_stage SUBDIR OVERRIDE...: one auv-train in $SWEEP_DIR/t
 }
 
 declare -A JOB=() PARENT=()  # per seed: intensity -> its stage's run dir; -> the intensity it started from
-pool_jobs() {  # pool_jobs INTENSITY: the runs whose kept checkpoints are candidates there (base, stages out to it)
-  local i="$1" chain=()
+TRAINED=()  # per seed: the warm stages' run dirs in the order they were trained
+pool_jobs() {  # pool_jobs INTENSITY [all]: the runs whose kept checkpoints are candidates there (base, stages
+  local i="$1" chain=()  # out to it; with all, every stage of the seed)
+  [[ "${2:-}" == all ]] && { printf '%s\n' "$base_job" ${TRAINED[@]+"${TRAINED[@]}"}; return 0; }
   while [[ -n "${PARENT[$i]:-}" ]]; do chain=("${JOB[$i]}" ${chain[@]+"${chain[@]}"}); i="${PARENT[$i]}"; done
   printf '%s\n' "$base_job" ${chain[@]+"${chain[@]}"}
 }
 cell_policy() {  # cell_policy INTENSITY: the policy dir evaluated there (SELECT=0: its stage, or the base without one)
-  local jobs
+  local jobs out="$SWEEP_DIR/select/i${1}_s$s"
   [[ "${SELECT:-0}" == 0 ]] && { echo "${JOB[$1]:-$base_job}"; return 0; }
-  mapfile -t jobs < <(pool_jobs "$1")
-  select_pool "$SWEEP_DIR/select/i${1}_s$s" "$1" "${jobs[@]}"
+  mapfile -t jobs < <(pool_jobs "$1" "$POOL")
+  if [[ "$POOL" == all ]]; then out+="_all"; fi  # not the warm start's choice at that intensity
+  select_pool "$out" "$1" "${jobs[@]}"
 }
 
 for s in ${SEEDS//,/ }; do
-  JOB=() PARENT=()
+  JOB=() PARENT=() TRAINED=()
   base_job="$SWEEP_DIR/train/i${BASE}_s$s"
   [[ -n "$BASE_RUN" ]] && base_job="$(cd "$BASE_RUN" && pwd)"
   for stage in "${STAGES[@]}"; do
@@ -114,6 +124,7 @@ for s in ${SEEDS//,/ }; do
       "init_from=$start" ${WARMUP_UPDATES:+"algo.critic_warmup_updates=$WARMUP_UPDATES"}
     JOB[$inten]="$SWEEP_DIR/train/i${inten}_s$s"
     PARENT[$inten]="$from"
+    TRAINED+=("${JOB[$inten]}")
   done
   cells=()
   for stage in "${STAGES[@]}"; do

@@ -107,6 +107,8 @@ def _exits_2_before_anything_runs(tmp_path, script, env, message):
         ({"WARM": "0.6"}, "WARM=0.6 must be among INTENSITIES=0.25,0.5,0.75,1.0 without BASE"),
         ({"WARM": "0.5"}, "WARM=0.5 must be among INTENSITIES=0.25,0.5,0.75,1.0 without BASE"),
         ({"WARM": "1.0;0.75"}, "WARM=1.0;0.75 is not a comma-separated list of intensities"),
+        ({"POOL": "wide"}, "unknown POOL=wide (chain | all)"),
+        ({"POOL": "all"}, "POOL=all needs SELECT=1 or agent"),
     ],
 )
 def test_curriculum_bad_settings_are_named_before_anything_runs(tmp_path, env, message):

@@ -194,14 +194,15 @@ def test_tiny_curriculum_end_to_end(tmp_path):
 
 
 @pytest.mark.slow
-def test_tiny_per_auv_procedure_end_to_end(tmp_path):
+@pytest.mark.parametrize("pool", ["chain", "all"])
+def test_tiny_per_auv_procedure_end_to_end(tmp_path, pool):
     """SELECT=agent WARM=1.0: the base at 0.5 m/s, one warm start at 1.0 from the base's checkpoint best on
-    validation, 0.75 m/s without a stage; each cell's actors chosen per AUV among the base's and (at 1.0) the
-    stage's kept checkpoints, on validation episodes at that intensity."""
+    validation, 0.75 m/s without a stage; each cell's actors chosen per AUV among the base's and (at 1.0, or
+    everywhere with POOL=all) the stage's kept checkpoints, on validation episodes at that intensity."""
     sweep = tmp_path / "proc"
     _run("curriculum.sh", tmp_path, SWEEP_DIR=str(sweep), INTENSITIES="0.5,0.75,1.0", BASE_FRAMES="100",
          STEP_FRAMES="100", FRAMES="", BASELINES="0", EVAL_JOBS="2", SELECT="agent", WARM="1.0",
-         WARMUP_UPDATES="2", KEEP="2", VAL_EPISODES="2")  # fmt: skip
+         WARMUP_UPDATES="2", KEEP="2", VAL_EPISODES="2", POOL=pool)  # fmt: skip
     train, sel = sweep / "train", sweep / "select"
     assert sorted(p.name for p in train.iterdir() if p.is_dir()) == ["i0.5_s0", "i1.0_s0"]
     base_val = {
@@ -212,12 +213,14 @@ def test_tiny_per_auv_procedure_end_to_end(tmp_path):
     step = yaml.safe_load((train / "i1.0_s0" / ".hydra" / "config.yaml").read_text())
     assert Path(step["init_from"]) == train / "i0.5_s0" / "checkpoints" / start.name
     assert step["algo"]["critic_warmup_updates"] == 2 and step["checkpoint"]["keep"] == 2
+    both = ["i0.5_s0", "i1.0_s0"]
     for inten, jobs, out in (
-        ("0.5", ["i0.5_s0"], train / "i0.5_s0" / "eval.json"),
-        ("0.75", ["i0.5_s0"], sweep / "transfer" / "i0.75_s0" / "eval.json"),
-        ("1.0", ["i0.5_s0", "i1.0_s0"], train / "i1.0_s0" / "eval.json"),
+        ("0.5", both if pool == "all" else ["i0.5_s0"], train / "i0.5_s0" / "eval.json"),
+        ("0.75", both if pool == "all" else ["i0.5_s0"], sweep / "transfer" / "i0.75_s0" / "eval.json"),
+        ("1.0", both, train / "i1.0_s0" / "eval.json"),
     ):
-        chosen = json.loads((sel / f"i{inten}_s0" / "agents" / "chosen.json").read_text())
+        cell = sel / (f"i{inten}_s0_all" if pool == "all" else f"i{inten}_s0")
+        chosen = json.loads((cell / "agents" / "chosen.json").read_text())
         vals = [train / j / "select" / ck / f"validation_i{inten}.json" for j in jobs
                 for ck in ("checkpoint-000000000050", "checkpoint-000000000100")]  # fmt: skip
         assert chosen["candidates"] == [str(v) for v in vals] and chosen["seed_offset"] == 2_000_000
@@ -227,7 +230,7 @@ def test_tiny_per_auv_procedure_end_to_end(tmp_path):
                                                        res[c]["mean_success_rate"], c))  # fmt: skip
             assert a["validation"] == str(vals[best])
         ev = json.loads(out.read_text())
-        assert ev["config"]["checkpoint"] == str(sel / f"i{inten}_s0" / "agents" / "policy.pt")
+        assert ev["config"]["checkpoint"] == str(cell / "agents" / "policy.pt")
         assert ev["intensity"] == float(inten) and ev["config"]["eval"]["seed_offset"] == 1_000_000
     rows = md_rows((sweep / "report" / "report.md").read_text(), "## sac-curriculum beside the letter")
     ev = json.loads((sweep / "transfer" / "i0.75_s0" / "eval.json").read_text())

@@ -152,6 +152,41 @@ def test_stacked_losses_and_updates_equal_per_agent_loop(rollout):
         )
 
 
+def _loop_params(loop: LoopSACAgents, i: int) -> dict[str, torch.Tensor]:
+    loss = loop.losses_[i]
+    out = {"log_alpha": loss.log_alpha.detach().reshape(1)}
+    for name in ("actor_network_params", "qvalue_network_params", "target_qvalue_network_params"):
+        for k, v in getattr(loss, name).flatten_keys().items():
+            if "vec_scale" not in k:
+                out[f"{name}.{k}"] = v.detach()
+    return out
+
+
+def test_stacked_training_tracks_per_agent_loop_over_many_updates(rollout):
+    """30 updates on distinct batches: every agent's actor, critics, target critics and temperature stay with
+    the loop's within float noise (a drift bug, e.g. in the target update or a fused bias, would not)."""
+    torch.manual_seed(2)
+    hp = {**HP, "tau": 0.2}  # a fast target update, so the targets move measurably in 30 updates
+    stacked = SACAgents(NetSpec(image_size=16), **hp)
+    loop = LoopSACAgents(NetSpec(image_size=16), **hp).copy_from(stacked)
+    start = [
+        _loop_params(LoopSACAgents(NetSpec(image_size=16), **hp).copy_from(stacked), i) for i in range(3)
+    ]
+    g = torch.Generator().manual_seed(0)
+    for _ in range(30):
+        batch = rollout[torch.randint(0, rollout.shape[0], (32,), generator=g)]
+        stacked.update(batch)
+        loop.update(batch)
+    now = LoopSACAgents(NetSpec(image_size=16), **hp).copy_from(stacked)
+    for i in range(3):
+        ours, ref = _loop_params(now, i), _loop_params(loop, i)
+        assert ours.keys() == ref.keys()
+        for k, v in ref.items():
+            moved = (v - start[i][k]).abs().max()
+            assert moved > 1e-4, (i, k)  # it trained
+            assert (ours[k] - v).abs().max() <= 1e-3 * moved + 1e-6, (i, k)
+
+
 def test_critics_run_once_over_the_observations_with_the_same_bits(rollout):
     """PerAgentDiscreteSACLoss.forward reuses qvalue_loss's critic values in actor_loss: the same losses and
     parameters, bit for bit, as DiscreteSACLoss.forward over three updates, with one vmapped critic call less."""

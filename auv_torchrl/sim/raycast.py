@@ -15,6 +15,8 @@ c and b are per channel (red attenuates first); a miss is d = inf, i.e. the wate
 
 from __future__ import annotations
 
+import warnings
+
 import mujoco
 import numpy as np
 
@@ -83,6 +85,13 @@ def ray_visible_geoms(model: mujoco.MjModel, geomgroup, flg_static: bool, bodyex
     return np.flatnonzero(keep).astype(np.int32)
 
 
+def flat_copy_works(version: str) -> bool:
+    """Whether FlatScene's per-cast edits of its compiled copy hold in this MuJoCo: tested on 3.x to 4.1;
+    on 4.2.0 mj_multiRay on the copy missed solids the full model hit (a mount in view: 0 of 88 pixels)."""
+    major, minor = (int(x) for x in version.split(".")[:2])
+    return (major, minor) < (4, 2)
+
+
 class FlatScene:
     """The solids a camera can hit, copied once into a private one-body model; the ones in view are set per cast.
 
@@ -120,6 +129,13 @@ class FlatScene:
 
     @staticmethod
     def supports(model: mujoco.MjModel, geom_ids: np.ndarray) -> bool:
+        if not flat_copy_works(mujoco.__version__):
+            warnings.warn(
+                f"mujoco {mujoco.__version__}: the ray-cast camera's private scene copy is tested only below "
+                "4.2 (on 4.2.0 it misses solids), so every ray goes to mj_multiRay on the full model (slower)",
+                stacklevel=3,
+            )
+            return False
         return all(int(t) in _FLAT_TYPES for t in model.geom_type[geom_ids])
 
     def kernel_args(self) -> tuple:

@@ -169,9 +169,7 @@ def test_stacked_training_tracks_per_agent_loop_over_many_updates(rollout):
     hp = {**HP, "tau": 0.2}  # a fast target update, so the targets move measurably in 30 updates
     stacked = SACAgents(NetSpec(image_size=16), **hp)
     loop = LoopSACAgents(NetSpec(image_size=16), **hp).copy_from(stacked)
-    start = [
-        _loop_params(LoopSACAgents(NetSpec(image_size=16), **hp).copy_from(stacked), i) for i in range(3)
-    ]
+    start = [{k: v.clone() for k, v in _loop_params(loop, i).items()} for i in range(3)]
     g = torch.Generator().manual_seed(0)
     for _ in range(30):
         batch = rollout[torch.randint(0, rollout.shape[0], (32,), generator=g)]

@@ -24,24 +24,9 @@ lp = LoopSACAgents(spec, **HP).copy_from(st)
 lq = LoopSACAgents(spec, **HP).copy_from(st)
 
 
-def actor_params(loop, i):
-    return torch.cat(
-        [
-            v.flatten()
-            for k, v in sorted(loop.losses_[i].actor_network_params.flatten_keys().items())
-            if "vec_scale" not in k
-        ]
-    )
-
-
-def critic_params(loop, i):
-    return torch.cat(
-        [
-            v.flatten()
-            for k, v in sorted(loop.losses_[i].qvalue_network_params.flatten_keys().items())
-            if "vec_scale" not in k
-        ]
-    )
+def params(loop, i, name):
+    tree = getattr(loop.losses_[i], name).flatten_keys()
+    return torch.cat([v.flatten() for k, v in sorted(tree.items()) if "vec_scale" not in k])
 
 
 g = torch.Generator().manual_seed(0)
@@ -57,11 +42,11 @@ for u in range(1, N + 1):
         sv = LoopSACAgents(spec, **HP).copy_from(st)
         row = []
         for i in range(3):
-            for f, name in ((actor_params, "actor"), (critic_params, "critic")):
-                ref = f(lp, i)
+            for key, name in (("actor_network_params", "actor"), ("qvalue_network_params", "critic")):
+                ref = params(lp, i, key)
                 scale = ref.abs().max()
-                d_st = (f(sv, i) - ref).abs().max() / scale
-                d_nz = (f(lq, i) - ref).abs().max() / scale
+                d_st = (params(sv, i, key) - ref).abs().max() / scale
+                d_nz = (params(lq, i, key) - ref).abs().max() / scale
                 row.append(f"{name}{i + 1} st {d_st:.1e} noise {d_nz:.1e}")
         al = st.loss.log_alpha.detach().flatten().tolist()
         aref = [float(loss.log_alpha.detach()) for loss in lp.losses_]

@@ -19,12 +19,14 @@ CODE = textwrap.dedent(
     from auv_torchrl.training.bench import HP, _fake_replay_batch
     td = _fake_replay_batch(128, 32)
     agents = SACAgents(NetSpec(image_size=32), **HP)
-    for _ in range(2):
+    for _ in range(3):  # the heap grows to its peak over the first updates
         agents.update(td)
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
-    for _ in range(5):
+    faults = []
+    for _ in range(11):
+        before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
         agents.update(td)
-    print((resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before) / 5)
+        faults.append(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+    print(sorted(faults)[len(faults) // 2])
     """
 )
 
@@ -38,5 +40,6 @@ def _faults_per_update(mode: str) -> float:
 @pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="glibc's mallopt")
 def test_an_updates_activations_stop_page_faulting():
     default, retained = _faults_per_update("default"), _faults_per_update("retain")
-    # measured on the 2-core VM: 4,100-5,500 faults per update by default, 150-230 retained
-    assert default > 1000 and retained * 5 < default, (default, retained)
+    # median over 11 updates; a retained heap still faults now and then (a late grow: 100-650 in one update),
+    # so the mean of a few updates is not the measure. 2-core VMs: 3,000-4,600 by default, 0-2 retained.
+    assert default > 1000 and retained * 10 < default, (default, retained)

@@ -86,10 +86,11 @@ def ray_visible_geoms(model: mujoco.MjModel, geomgroup, flg_static: bool, bodyex
 
 
 def flat_copy_works(version: str) -> bool:
-    """Whether FlatScene's per-cast edits of its compiled copy hold in this MuJoCo: tested on 3.x to 4.1;
-    on 4.2.0 mj_multiRay on the copy missed solids the full model hit (a mount in view: 0 of 88 pixels)."""
+    """Whether FlatScene's per-cast edits of its compiled copy are tested in this MuJoCo: 3.x to 4.2. Up to 4.1
+    mj_multiRay visits a body's first body_geomnum geoms; 4.2 visits every geom, so the rows not kept are also
+    put in a group no cast includes (before that, 4.2.0 hit stale rows: a mount in view 0 of 88 pixels)."""
     major, minor = (int(x) for x in version.split(".")[:2])
-    return (major, minor) < (4, 2)
+    return (major, minor) < (4, 3)
 
 
 class FlatScene:
@@ -125,14 +126,15 @@ class FlatScene:
         self.aabb = np.ascontiguousarray(model.geom_aabb[self.geom_ids], dtype=np.float64)
         self.to_full = np.full(n + 1, -1, dtype=np.int32)  # private id -> model id; a miss (-1) stays -1
         self.last_keep = np.full(n + 1, -1, dtype=np.int64)  # the kept rows, then their count (-1: none yet)
-        self.geomgroup = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)
+        self.geomgroup = np.zeros(6, dtype=np.uint8)
+        self.geomgroup[0] = 1  # rows not kept go to kernels.FLAT_OFF_GROUP
 
     @staticmethod
     def supports(model: mujoco.MjModel, geom_ids: np.ndarray) -> bool:
         if not flat_copy_works(mujoco.__version__):
             warnings.warn(
-                f"mujoco {mujoco.__version__}: the ray-cast camera's private scene copy is tested only below "
-                "4.2 (on 4.2.0 it misses solids), so every ray goes to mj_multiRay on the full model (slower)",
+                f"mujoco {mujoco.__version__}: the ray-cast camera's private scene copy is tested only up to "
+                "4.2, so every ray goes to mj_multiRay on the full model (slower)",
                 stacklevel=3,
             )
             return False
@@ -142,7 +144,7 @@ class FlatScene:
         """What `raycast_kernels.prepare` writes the kept solids' poses and rows into, after `keep`."""
         m = self.model
         rows = [self._rows[k] for k in ("geom_type", "geom_size", "geom_aabb", "geom_rbound")]
-        flat = (m.geom_type, m.geom_size, m.geom_aabb, m.geom_rbound, m.body_geomnum, self.to_full)
+        flat = (m.geom_type, m.geom_size, m.geom_aabb, m.geom_rbound, m.body_geomnum, m.geom_group, self.to_full)
         return (self.data.geom_xpos, self.data.geom_xmat, self.last_keep, *rows, *flat)
 
 

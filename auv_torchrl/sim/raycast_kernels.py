@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit
 
 _MINVAL = 1e-15  # mjMINVAL: a ray parallel to a plane (or leaving it) misses it
+FLAT_OFF_GROUP = 1  # a flat-scene row not kept: its casts include group 0 only (FlatScene.geomgroup)
 
 
 @njit(cache=True, nogil=True)
@@ -22,7 +23,7 @@ def prepare(
     dirs_cam, rot, pnt, geom_xpos, geom_xmat, plane_ids, plane_size, solid_ids, solid_r, solid_aabb, cull,
     frustum, tan_half, pixel_grid, cutoff, geomid, dist, keep, ray_idx, sub_vec, flat_xpos, flat_xmat,
     last_keep, rows_type, rows_size, rows_aabb, rows_rbound, flat_type, flat_size, flat_aabb, flat_rbound,
-    flat_body_geomnum, to_full,
+    flat_body_geomnum, flat_group, to_full,
 ):  # fmt: skip
     """Set up one cast from the camera at `pnt` with rotation `rot` (rays `dirs_cam` in its frame).
 
@@ -35,7 +36,8 @@ def prepare(
       directions into `sub_vec`.
     - When the kept set differs from `last_keep` (the rows now in the flat scene, then their count), the flat
       model's rows (type, size, bounding box and radius, from rows_*) are rewritten in `keep`'s order, its
-      world body's geom count is cut to them, and `to_full` maps its rows to model geom ids.
+      world body's geom count is cut to them, the rows after them go to a group no cast includes (mujoco 4.2's
+      mj_multiRay visits every geom, whatever the count), and `to_full` maps its rows to model geom ids.
     Without `cull`, every solid is kept and every ray cast. Returns (number kept, number of rays to cast)."""
     n, n_planes = dirs_cam.shape[0], plane_ids.shape[0]
     # per plane: the camera in its frame, R^T (pnt - pos), and its axes in the camera frame, R^T R_cam
@@ -104,7 +106,7 @@ def prepare(
             ray_idx[i] = i
             _world(rot, dirs_cam, i, sub_vec, i)
         _set_rows(keep, n_keep, solid_ids, last_keep, rows_type, rows_size, rows_aabb, rows_rbound, flat_type,
-                  flat_size, flat_aabb, flat_rbound, flat_body_geomnum, to_full)  # fmt: skip
+                  flat_size, flat_aabb, flat_rbound, flat_body_geomnum, flat_group, to_full)  # fmt: skip
         return n_keep, n
     flag = np.zeros(n, dtype=np.bool_)
     n_used = 0
@@ -136,7 +138,7 @@ def prepare(
                 flat_xmat[n_used, a] = flat_xmat[s, a]
             n_used += 1
     _set_rows(keep, n_used, solid_ids, last_keep, rows_type, rows_size, rows_aabb, rows_rbound, flat_type,
-              flat_size, flat_aabb, flat_rbound, flat_body_geomnum, to_full)  # fmt: skip
+              flat_size, flat_aabb, flat_rbound, flat_body_geomnum, flat_group, to_full)  # fmt: skip
     for i in range(n):
         if flag[i]:
             ray_idx[k] = i
@@ -147,7 +149,7 @@ def prepare(
 
 @njit(cache=True, nogil=True)
 def _set_rows(keep, k, solid_ids, last_keep, rows_type, rows_size, rows_aabb, rows_rbound, flat_type,
-              flat_size, flat_aabb, flat_rbound, flat_body_geomnum, to_full):  # fmt: skip
+              flat_size, flat_aabb, flat_rbound, flat_body_geomnum, flat_group, to_full):  # fmt: skip
     """Put the kept solids' rows first in the flat model when the kept set changed (see `prepare`)."""
     same = k == last_keep[-1]
     for s in range(k):
@@ -163,7 +165,10 @@ def _set_rows(keep, k, solid_ids, last_keep, rows_type, rows_size, rows_aabb, ro
         for a in range(6):
             flat_aabb[s, a] = rows_aabb[j, a]
         to_full[s] = solid_ids[j]
+        flat_group[s] = 0
         last_keep[s] = j
+    for s in range(k, solid_ids.shape[0]):  # the rest off (not the holder plane after them)
+        flat_group[s] = FLAT_OFF_GROUP
     last_keep[-1] = k
     flat_body_geomnum[0] = k
 

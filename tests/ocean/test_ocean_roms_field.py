@@ -123,6 +123,7 @@ def test_seabed_is_no_slip_with_the_log_law(default_cfg):
         ({"kind": "roms", "spatial_scale": 2000.0}, "leaves the ROMS grid"),
         ({"kind": "roms", "bottom": "sand"}, "current.bottom"),
         ({"kind": "roms", "depth_reference": "moon"}, "current.depth_reference"),
+        ({"kind": "roms", "direction_deg": 90.0}, "direction_deg=90.0 applies to kind=uniform and tidal"),
     ],
 )
 def test_bad_roms_configs(cfg, match):

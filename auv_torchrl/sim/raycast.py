@@ -144,7 +144,8 @@ class FlatScene:
         """What `raycast_kernels.prepare` writes the kept solids' poses and rows into, after `keep`."""
         m = self.model
         rows = [self._rows[k] for k in ("geom_type", "geom_size", "geom_aabb", "geom_rbound")]
-        flat = (m.geom_type, m.geom_size, m.geom_aabb, m.geom_rbound, m.body_geomnum, m.geom_group, self.to_full)
+        flat = (m.geom_type, m.geom_size, m.geom_aabb, m.geom_rbound, m.body_geomnum, m.geom_group)
+        flat += (self.to_full,)
         return (self.data.geom_xpos, self.data.geom_xmat, self.last_keep, *rows, *flat)
 
 

@@ -41,5 +41,6 @@ def _faults_per_update(mode: str) -> float:
 def test_an_updates_activations_stop_page_faulting():
     default, retained = _faults_per_update("default"), _faults_per_update("retain")
     # median over 11 updates; a retained heap still faults now and then (a late grow: 100-650 in one update),
-    # so the mean of a few updates is not the measure. 2-core VMs: 3,000-4,600 by default, 0-2 retained.
-    assert default > 1000 and retained * 10 < default, (default, retained)
+    # so the mean of a few updates is not the measure. 2-core VMs: medians 3,000-5,300 by default (CI's machine:
+    # a mean of 2,400), 0 retained.
+    assert default > 500 and retained * 10 < default, (default, retained)

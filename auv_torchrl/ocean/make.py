@@ -80,12 +80,6 @@ def make_current_field(cfg_current: Any, box: Box, duration_s: float) -> Current
     elif kind == "roms":
         from auv_torchrl.ocean.roms_field import RomsCurrent
 
-        if float(_get(cfg_current, "direction_deg", 0.0) or 0.0) != 0.0:  # silently ignored before
-            raise ConfigError(
-                f"current.direction_deg={_get(cfg_current, 'direction_deg')} applies to kind=uniform and "
-                "tidal only: a ROMS current flows as its file says (in a sum, set it on each component)"
-            )
-
         field = RomsCurrent.from_config(cfg_current, box, duration_s, **common)
     else:
         raise ConfigError(f"current.kind must be one of {KINDS}, got {kind!r}")

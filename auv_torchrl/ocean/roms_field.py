@@ -56,6 +56,11 @@ class RomsCurrent(CurrentField):
         ):
             if _get(cfg, key, allowed[0]) not in allowed:
                 raise ConfigError(f"current.{key} must be one of {allowed}, got {_get(cfg, key)!r}")
+        if float(_get(cfg, "direction_deg", 0.0) or 0.0) != 0.0:  # silently ignored before
+            raise ConfigError(
+                f"current.direction_deg={_get(cfg, 'direction_deg')} applies to kind=uniform and tidal only: "
+                "a ROMS current flows as its file says (in a sum, set it on each component)"
+            )
         data = RomsData(
             paths,
             time_outside=_get(cfg, "time_outside", "error"),

@@ -126,8 +126,7 @@ class FlatScene:
         self.aabb = np.ascontiguousarray(model.geom_aabb[self.geom_ids], dtype=np.float64)
         self.to_full = np.full(n + 1, -1, dtype=np.int32)  # private id -> model id; a miss (-1) stays -1
         self.last_keep = np.full(n + 1, -1, dtype=np.int64)  # the kept rows, then their count (-1: none yet)
-        self.geomgroup = np.zeros(6, dtype=np.uint8)
-        self.geomgroup[0] = 1  # rows not kept go to kernels.FLAT_OFF_GROUP
+        self.geomgroup = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)  # rows not kept: kernels.FLAT_OFF_GROUP
 
     @staticmethod
     def supports(model: mujoco.MjModel, geom_ids: np.ndarray) -> bool:
@@ -145,8 +144,7 @@ class FlatScene:
         m = self.model
         rows = [self._rows[k] for k in ("geom_type", "geom_size", "geom_aabb", "geom_rbound")]
         flat = (m.geom_type, m.geom_size, m.geom_aabb, m.geom_rbound, m.body_geomnum, m.geom_group)
-        flat += (self.to_full,)
-        return (self.data.geom_xpos, self.data.geom_xmat, self.last_keep, *rows, *flat)
+        return (self.data.geom_xpos, self.data.geom_xmat, self.last_keep, *rows, *flat, self.to_full)
 
 
 class RaycastCamera:

@@ -6,11 +6,11 @@ env = make_env(["current.intensity=0.5"], seed=0)
 e = unwrap_env(env)
 f = e.field
 print(type(f).__name__, "box", f.box)
+pts = strength_points(f.box)
 res = []
 for ep in range(30):
     env.reset()
-    pts = strength_points(f.box)
-    v = np.stack([f._scaled(float(t), pts) for t in strength_times(f.duration_s)])
+    v = np.stack([f.velocity(float(t), pts) for t in strength_times(f.duration_s)])
     res.append(v[..., :2].mean(axis=(0, 1)))
 res = np.array(res)
 print("per-episode mean (u east, v north) m/s:\n", np.round(res, 3))

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Seed 5's base 230k checkpoint (AUV1 36% on validation at 0.5 m/s) on the same 50 validation episodes, the ROMS
 # current replaced by a uniform 0.5 m/s one towards north (90), east (0: along the route's start) and south (270).
-# (current.direction_deg does not rotate kind=roms: it applies to uniform and tidal only.)
+# (current.direction_deg applies to uniform and tidal only; with kind=roms it is a config error since 8d119d6.)
 set -euo pipefail
 cd "$(dirname "$0")/../../../.."
 source launch/common.sh

@@ -20,12 +20,13 @@ from tqdm import tqdm
 
 from auv_torchrl.agents.policy_io import save_policy
 from auv_torchrl.agents.sac import NetSpec, SACAgents
-from auv_torchrl.errors import CheckpointError, WorkerError
+from auv_torchrl.errors import CheckpointError
 from auv_torchrl.training.factories import build_env, env_factory, policy_factory
 from auv_torchrl.training.logging import log_eval_table, log_eval_video, make_logger, restore_wandb_mode
 from auv_torchrl.training.memory import retain_freed_memory
 from auv_torchrl.training.replay import CompactReplay
 from auv_torchrl.training.validate import check_config
+from auv_torchrl.training.workers import WorkerDied, WorkerWatch, pid_alive, worker_error
 
 
 def net_spec(cfg: DictConfig) -> NetSpec:
@@ -106,22 +107,6 @@ class _EnvFn:
 
     def __call__(self):
         return env_factory(self.cfg_container)
-
-
-def _pid_alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().split(") ", 1)[1][:1] not in ("Z", "X")
-    except (OSError, IndexError):
-        return False
-
-
-def _worker_error(pids: list[int], exc: BaseException) -> WorkerError:
-    dead = [(i, pid) for i, pid in enumerate(pids) if not _pid_alive(pid)]
-    if dead:
-        names = ", ".join(f"collector worker {i} (pid {pid})" for i, pid in dead)
-        return WorkerError(f"{names} died; training stopped ({type(exc).__name__}: {exc})")
-    return WorkerError(f"collector failed: {type(exc).__name__}: {exc}")
 
 
 def _write_json(path: Path, obj: dict) -> None:
@@ -237,13 +222,16 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
     # algo.critic_warmup_updates: the run's first updates train the critics only (a warm start's new setting)
     warmup_updates = int(cfg.algo.critic_warmup_updates)
     clock = PhaseClock()
+    watch = WorkerWatch()  # a worker's death interrupts the waits on the collector
     try:
         state_pids = []
         if state["frames"] < total:
             collector, it, state_pids = _start_collector(cfg, agents.actor, cfg_container, state["frames"])
         while state["frames"] < total:
+            watch.pids = state_pids
             try:
-                batch = next(it)
+                with watch.armed():
+                    batch = next(it)
             except StopIteration:  # the start stage ended (collector.start_frames): the run's own current
                 if state["frames"] >= total:
                     break
@@ -254,7 +242,7 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
                 )
                 continue
             except Exception as exc:
-                raise _worker_error(state_pids, exc) from None
+                raise worker_error(state_pids, exc) from None
             clock.lap("collect")
             n = batch.numel()
             state["frames"] += n
@@ -272,9 +260,13 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
                     metrics = agents.update(sample, actor=state["updates"] >= warmup_updates)
                     state["updates"] += 1
                     clock.lap("update")
-                if not all(_pid_alive(p) for p in state_pids):  # the sync would wait 120 s for its ack
-                    raise _worker_error(state_pids, RuntimeError("a worker died during the updates"))
-                collector.update_policy_weights_()
+                if not all(pid_alive(p) for p in state_pids):  # the update would wait 60 s for its ack
+                    raise worker_error(state_pids, RuntimeError("a worker died during the updates"))
+                try:
+                    with watch.armed():
+                        collector.update_policy_weights_()
+                except WorkerDied as exc:
+                    raise worker_error(state_pids, exc) from None
                 clock.lap("weights")
             if evaluator is not None:
                 res = evaluator.poll()
@@ -338,6 +330,7 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
         bar.close()
         if collector is not None:
             _shutdown(collector)
+        watch.close()
         if evaluator is not None:
             evaluator.shutdown()
         if logger is not None:

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Which AUV training leaves weak: its slot (index, seed) or its side of the pipe? Seed 5, make train's recipe at
+# 0.5 m/s for 140k frames (auv-train defaults: 32x32 OpenGL cameras, roms current, 2 workers), code of ef4d9c4.
+#   control: seed 5's base stage (docs/results/procedure-2026-12-14/seed5/dea1163: the same recipe to 240k)
+#   mirror:  the formation mirrored, AUV1 at +3 m (left of the route), AUV3 at -3 m (right)
+#   uniS:    the formation as usual, the ROMS current replaced by a uniform 0.5 m/s one towards the south
+#   start025: as usual, the first 60k frames collected at 0.25 m/s (collector.start_intensity)
+# then each run's final policy on seed 5's 50 validation episodes (eval_val below), and end reasons (ends.py).
+set -euo pipefail
+cd "$(dirname "$0")/../../.."
+OUT=${OUT:-/work/runs/mirror}
+export MUJOCO_GL=egl PYOPENGL_PLATFORM=egl AUV_NO_PROGRESS=1
+T="current.intensity=0.5 seed=5 collector.total_frames=140000 logger=csv checkpoint.keep=3"
+.venv/bin/python -m auv_torchrl.train $T 'env.offsets=[3.0,0.0,-3.0]' hydra.run.dir=$OUT/s5
+.venv/bin/python -m auv_torchrl.train $T current=uniform current.direction_deg=270 hydra.run.dir=$OUT/s5_uniS
+.venv/bin/python -m auv_torchrl.train $T collector.start_intensity=0.25 collector.start_frames=60000 \
+  hydra.run.dir=$OUT/s5_start025
+python3 docs/results/side-2026-12-22/curve.py /work/runs/s5_dea1163/train/i0.5_s5 $OUT/s5 $OUT/s5_uniS $OUT/s5_start025
+E=docs/results/side-2026-12-22/eval_val.sh
+DROP=env.offsets= $E $OUT/s5/policy.pt $OUT/val_s5_mirror_140k.json 'env.offsets=[3.0,0.0,-3.0]'
+DROP=current.kind=,current.direction_deg= $E $OUT/s5_uniS/policy.pt $OUT/val_s5_uniS_140k_uniS.json \
+  current.kind=uniform current.direction_deg=270
+$E $OUT/s5_uniS/policy.pt $OUT/val_s5_uniS_140k_roms.json
+$E $OUT/s5_start025/policy.pt $OUT/val_s5_start025_140k.json

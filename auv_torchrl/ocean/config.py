@@ -25,6 +25,7 @@ class CurrentConfig:
         "local"  # local: z is height above the local seabed | anchor: depth = h(anchor) - z
     )
     direction_deg: float = 0.0  # uniform/tidal: direction the current flows towards, degrees from east
+    flip_v_prob: float = 0.0  # per episode, the chance that v (north) is negated (mirrored about east)
     turbulence: float = 0.0  # OU turbulence std per horizontal component, as a fraction of intensity
     turbulence_tau_s: float = 20.0  # OU correlation time (sim seconds)
     components: list[Any] = field(default_factory=list)  # kind=sum: current configs (dicts) to add up

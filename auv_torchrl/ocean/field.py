@@ -73,6 +73,7 @@ class CurrentField:
         intensity_range=None,
         turbulence: float = 0.0,
         turbulence_tau_s: float = 20.0,
+        flip_v_prob: float = 0.0,
     ):
         self.box = _check_box(box)
         self.duration_s = float(duration_s)
@@ -85,6 +86,10 @@ class CurrentField:
         if turbulence < 0:
             raise ConfigError(f"current.turbulence must be >= 0, got {turbulence}")
         self.turbulence = float(turbulence)
+        if not 0.0 <= flip_v_prob <= 1.0:
+            raise ConfigError(f"current.flip_v_prob must be in [0, 1], got {flip_v_prob}")
+        self.flip_v_prob = float(flip_v_prob)
+        self.flip_v = False
         self._ou = OrnsteinUhlenbeck(np.zeros(3), turbulence_tau_s) if turbulence > 0 else None
         self._t_last = 0.0
         self.scale = 1.0
@@ -92,8 +97,9 @@ class CurrentField:
 
     # ---- episode -------------------------------------------------------------------------------
     def start_episode(self, rng: np.random.Generator) -> None:
-        """Draw this episode's intensity (from intensity_range when set), its data window, and re-seed
-        the turbulence; then fix `scale` so that `strength()` equals `intensity` exactly."""
+        """Draw this episode's intensity (from intensity_range when set), its data window, whether v is
+        negated (flip_v_prob), and re-seed the turbulence; then fix `scale` so that `strength()` equals
+        `intensity` exactly (a flip leaves the speed as it is)."""
         target = self._intensity_cfg
         if self.intensity_range is not None:
             lo, hi = self.intensity_range
@@ -112,6 +118,8 @@ class CurrentField:
             self.scale = target / native if native > 0 else 0.0
             self.intensity = target
         sub = np.random.default_rng(rng.integers(2**63))
+        # drawn only when asked for: with flip_v_prob 0 the episode's draws are what they were before it existed
+        self.flip_v = self.flip_v_prob > 0 and bool(rng.random() < self.flip_v_prob)
         if self._ou is not None:
             sigma = self.turbulence * self.intensity
             self._ou.sigma = np.array([sigma, sigma, 0.1 * sigma])
@@ -132,6 +140,8 @@ class CurrentField:
                 self._ou.step(t - self._t_last)
                 self._t_last = t
             out += self._ou.x
+        if self.flip_v:
+            out[:, 1] *= -1.0
         return out
 
     def _native(self, t: float, points: np.ndarray) -> np.ndarray:

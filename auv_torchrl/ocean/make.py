@@ -55,6 +55,7 @@ def make_current_field(cfg_current: Any, box: Box, duration_s: float) -> Current
         intensity_range=_get(cfg_current, "intensity_range"),
         turbulence=float(_get(cfg_current, "turbulence", 0.0) or 0.0),
         turbulence_tau_s=float(_get(cfg_current, "turbulence_tau_s", 20.0)),
+        flip_v_prob=float(_get(cfg_current, "flip_v_prob", 0.0) or 0.0),
     )
     if kind == "none":
         field: CurrentField = ZeroCurrent(box, duration_s)

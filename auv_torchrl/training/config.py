@@ -43,6 +43,9 @@ class CollectorConfig:
     # (fixed, no intensity_range), the rest at current.*; evaluation always uses current.*
     start_intensity: float | None = None
     start_frames: int = 0
+    # the chance that a training episode's current has v (north) negated (current.flip_v_prob in the workers
+    # only): each outer AUV then also trains on the side the current comes from; evaluation never flips
+    flip_current_v: float = 0.0
 
 
 @dataclass

@@ -58,8 +58,12 @@ def make_agents(cfg: DictConfig) -> SACAgents:
 
 def collector_stage(cfg: DictConfig, cfg_container: dict, frames_done: int) -> tuple[dict, int]:
     """The workers' config and the frame count their collector stops at: the start stage
-    (collector.start_intensity, until collector.start_frames) while frames_done is below it, else the run's."""
+    (collector.start_intensity, until collector.start_frames) while frames_done is below it, else the run's;
+    with collector.flip_current_v, the workers' current.flip_v_prob."""
     c = cfg.collector
+    if float(c.flip_current_v) > 0:  # the workers' episodes only: the evaluator keeps cfg_container's current
+        current = {**cfg_container["current"], "flip_v_prob": float(c.flip_current_v)}
+        cfg_container = {**cfg_container, "current": current}
     start = int(c.start_frames)
     if frames_done >= start:
         return cfg_container, int(c.total_frames)

@@ -30,6 +30,10 @@ def check_config(cfg: DictConfig) -> None:
             f"start_intensity={c.start_intensity} start_frames={c.start_frames}",
         ),
         (
+            0.0 <= c.flip_current_v <= 1.0,
+            f"collector.flip_current_v must be a probability in [0, 1], got {c.flip_current_v}",
+        ),
+        (
             c.start_intensity is None or c.start_intensity >= 0,
             f"collector.start_intensity must be >= 0 (m/s), got {c.start_intensity}",
         ),

@@ -9,3 +9,5 @@ num_workers: 2
 # a curriculum in one run: collect the first start_frames frames at this current.intensity (null: no start stage)
 start_intensity: null
 start_frames: 0
+# the chance that a training episode's current has its north component negated (evaluation never flips)
+flip_current_v: 0.0

@@ -97,6 +97,7 @@ def test_strength_quadrature_covers_box_and_window():
         {"kind": "uniform", "intensity_range": [0.5, 0.1]},
         {"kind": "whirlpool"},
         {"kind": "uniform", "intensity": 0.5, "turbulence": -0.1},
+        {"kind": "uniform", "intensity": 0.5, "flip_v_prob": 1.5},
     ],
 )
 def test_bad_configs_name_the_problem(cfg):
@@ -160,3 +161,25 @@ def test_sum_of_fields_is_scaled_as_a_whole():
     assert f.strength() == pytest.approx(0.7, rel=1e-9)
     with pytest.raises(ConfigError, match="components"):
         make_current_field({"kind": "sum", "intensity": 1.0}, BOX, 150.0)
+
+
+@pytest.mark.parametrize("kind", ["tidal", "roms"])
+def test_flip_v_negates_north_only_in_the_episodes_drawn(kind):
+    """flip_v_prob: per episode, v (north) negated with that chance; u, w, the speed and the data window are the
+    unflipped field's, so an episode is the same ocean mirrored about east or not at all."""
+    pts = np.array([[5.0, -3.0, 2.0], [60.0, 4.0, 3.0], [100.0, 0.0, 1.0]])
+    plain = make_current_field({"kind": kind, "intensity": 0.5, "turbulence": 0.1}, BOX, 150.0)
+    flip = make_current_field(
+        {"kind": kind, "intensity": 0.5, "turbulence": 0.1, "flip_v_prob": 0.5}, BOX, 150.0
+    )
+    flipped = 0
+    for ep in range(40):
+        for f in (plain, flip):
+            f.start_episode(np.random.default_rng(ep))
+        for t in (0.0, 40.0, 90.0):
+            a, b = plain.velocity(t, pts), flip.velocity(t, pts)
+            np.testing.assert_array_equal(b[:, [0, 2]], a[:, [0, 2]])
+            np.testing.assert_array_equal(b[:, 1], -a[:, 1] if flip.flip_v else a[:, 1])
+        assert abs(a[:, 1]).max() > 0 and flip.strength() == pytest.approx(plain.strength())
+        flipped += flip.flip_v
+    assert 8 <= flipped <= 32  # Binomial(40, 0.5): outside this with probability < 1e-4

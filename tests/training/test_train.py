@@ -95,6 +95,22 @@ def test_start_stage_is_chosen_by_the_frames_done():
         assert collector_stage(cfg, own, done) == (own, 400)
 
 
+def test_flip_current_v_reaches_the_workers_only():
+    """collector.flip_current_v sets the workers' current.flip_v_prob, in the start stage too; the run's own
+    config (which the evaluator gets) keeps 0."""
+    from omegaconf import OmegaConf
+
+    from auv_torchrl.training.loop import collector_stage
+
+    cfg = compose_tiny(["collector.flip_current_v=0.5", "collector.start_intensity=0.2"])
+    cfg.collector.start_frames = 200
+    own = OmegaConf.to_container(cfg, resolve=True)
+    for done in (0, 300):
+        stage, _ = collector_stage(cfg, own, done)
+        assert stage["current"]["flip_v_prob"] == 0.5 and stage["env"] == own["env"]
+    assert own["current"]["flip_v_prob"] == 0.0
+
+
 def test_eval_rounds_leave_a_camera_video(tiny_run):
     """eval.video: episode 0 of each round through the three 16 px cameras, 4x zoom, side by side."""
     import imageio.v3 as iio
@@ -164,6 +180,7 @@ def test_policy_file_checks(tiny_run, tmp_path):
             r"in \[0, collector.total_frames=400\)",
         ),
         (["collector.start_intensity=-1", "collector.start_frames=200"], "start_intensity must be >= 0"),
+        (["collector.flip_current_v=1.5"], r"flip_current_v must be a probability in \[0, 1\]"),
     ],
 )
 def test_incompatible_settings_fail_before_any_worker(override, message, tmp_path):

@@ -5,6 +5,7 @@
 #   mirror:  the formation mirrored, AUV1 at +3 m (left of the route), AUV3 at -3 m (right)
 #   uniS:    the formation as usual, the ROMS current replaced by a uniform 0.5 m/s one towards the south
 #   start025: as usual, the first 60k frames collected at 0.25 m/s (collector.start_intensity)
+#   flip:     as usual, the current's v negated in half the training episodes (collector.flip_current_v=0.5)
 # then each run's final policy on seed 5's 50 validation episodes (eval_val below), and end reasons (ends.py).
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
@@ -22,3 +23,7 @@ DROP=current.kind=,current.direction_deg= $E $OUT/s5_uniS/policy.pt $OUT/val_s5_
   current.kind=uniform current.direction_deg=270
 $E $OUT/s5_uniS/policy.pt $OUT/val_s5_uniS_140k_roms.json
 $E $OUT/s5_start025/policy.pt $OUT/val_s5_start025_140k.json
+# 2026-12-22, 57a7fb2: each outer AUV in both roles
+.venv/bin/python -m auv_torchrl.train $T collector.flip_current_v=0.5 hydra.run.dir=$OUT/s5_flip
+$E $OUT/s5_flip/policy.pt $OUT/val_s5_flip_140k.json
+python3 docs/results/side-2026-12-22/curve.py $OUT/s5_flip

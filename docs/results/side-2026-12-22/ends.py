@@ -1,17 +1,14 @@
 """How the weak AUV's episodes end: per AUV and episode, the end reason, step, lateral and vertical error at the end,
-and the action counts, on the first N of seed 5's validation episodes (env seeds 2000005..; the overrides of its
-validation eval, OVERRIDES=that eval's .hydra/overrides.yaml). python ends.py POLICY N [override ...]"""
-import os, sys, yaml, numpy as np, torch
+and the action counts, on the first N of seed 5's validation episodes (env seeds 2000005..) in the training run's
+own env and current (its config.yaml). python ends.py RUN_DIR POLICY N"""
+import sys, numpy as np, torch
 from collections import Counter
+from omegaconf import OmegaConf
 from torchrl.envs.utils import step_mdp
-from auv_torchrl.config import compose
 from auv_torchrl.training.factories import build_env
 from auv_torchrl.agents.policy_io import load_policy
-O = os.environ.get("OVERRIDES", "/work/runs/s5_dea1163/train/i0.5_s5/select/checkpoint-000000230000/.eval_validation_i0.5/.hydra/overrides.yaml")
-pol, n_ep, extra = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
-drop = tuple(e.split("=")[0] + "=" for e in extra)
-ov = [a for a in yaml.safe_load(open(O)) if not a.startswith(("eval.output=", "+_checkpoint=", "policy=", "label=", "eval.", *drop))]
-cfg = compose([*ov, *extra])
+run_dir, pol, n_ep = sys.argv[1], sys.argv[2], int(sys.argv[3])
+cfg = OmegaConf.load(f"{run_dir}/config.yaml")
 env = build_env(cfg)
 policy = load_policy(pol, env)
 seed0 = int(cfg.seed) + 2000000

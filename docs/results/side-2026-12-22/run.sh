@@ -6,7 +6,8 @@
 #   uniS:    the formation as usual, the ROMS current replaced by a uniform 0.5 m/s one towards the south
 #   start025: as usual, the first 60k frames collected at 0.25 m/s (collector.start_intensity)
 #   flip:     as usual, the current's v negated in half the training episodes (collector.flip_current_v=0.5)
-# then each run's final policy on seed 5's 50 validation episodes (eval_val below), and end reasons (ends.py).
+# then each run's final policy on seed 5's 50 validation episodes (launch/common.sh's eval_checkpoint: the run's
+# own env and current, env seeds 2000005..), and end reasons (ends.py).
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 OUT=${OUT:-/work/runs/mirror}
@@ -17,13 +18,14 @@ T="current.intensity=0.5 seed=5 collector.total_frames=140000 logger=csv checkpo
 .venv/bin/python -m auv_torchrl.train $T collector.start_intensity=0.25 collector.start_frames=60000 \
   hydra.run.dir=$OUT/s5_start025
 python3 docs/results/side-2026-12-22/curve.py /work/runs/s5_dea1163/train/i0.5_s5 $OUT/s5 $OUT/s5_uniS $OUT/s5_start025
-E=docs/results/side-2026-12-22/eval_val.sh
-DROP=env.offsets= $E $OUT/s5/policy.pt $OUT/val_s5_mirror_140k.json 'env.offsets=[3.0,0.0,-3.0]'
-DROP=current.kind=,current.direction_deg= $E $OUT/s5_uniS/policy.pt $OUT/val_s5_uniS_140k_uniS.json \
-  current.kind=uniform current.direction_deg=270
-$E $OUT/s5_uniS/policy.pt $OUT/val_s5_uniS_140k_roms.json
-$E $OUT/s5_start025/policy.pt $OUT/val_s5_start025_140k.json
+source launch/common.sh
+export EPISODES=50 EVAL_ARGS="eval.seed_offset=2000000"
+eval_checkpoint $OUT/s5 0.5 $OUT/val_s5_mirror_140k.json
+eval_checkpoint $OUT/s5_uniS 0.5 $OUT/val_s5_uniS_140k_uniS.json
+EVAL_ARGS="eval.seed_offset=2000000 current.kind=roms current.direction_deg=0.0" \
+  eval_checkpoint $OUT/s5_uniS 0.5 $OUT/val_s5_uniS_140k_roms.json
+eval_checkpoint $OUT/s5_start025 0.5 $OUT/val_s5_start025_140k.json
 # 2026-12-22, 57a7fb2: each outer AUV in both roles
 .venv/bin/python -m auv_torchrl.train $T collector.flip_current_v=0.5 hydra.run.dir=$OUT/s5_flip
-$E $OUT/s5_flip/policy.pt $OUT/val_s5_flip_140k.json
+eval_checkpoint $OUT/s5_flip 0.5 $OUT/val_s5_flip_140k.json
 python3 docs/results/side-2026-12-22/curve.py $OUT/s5_flip

@@ -45,7 +45,7 @@ class CollectorConfig:
     start_frames: int = 0
     # the chance that a training episode's current has v (north) negated (current.flip_v_prob in the workers
     # only): each outer AUV then also trains on the side the current comes from; evaluation never flips
-    flip_current_v: float = 0.0
+    flip_current_v: float = 0.5
 
 
 @dataclass

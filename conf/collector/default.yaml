@@ -10,4 +10,4 @@ num_workers: 2
 start_intensity: null
 start_frames: 0
 # the chance that a training episode's current has its north component negated (evaluation never flips)
-flip_current_v: 0.0
+flip_current_v: 0.5

@@ -83,7 +83,9 @@ def test_start_stage_is_chosen_by_the_frames_done():
 
     from auv_torchrl.training.loop import collector_stage
 
-    cfg = compose_tiny(["current.intensity_range=[0.5,1.0]", "collector.start_intensity=0.2"])
+    cfg = compose_tiny(
+        ["current.intensity_range=[0.5,1.0]", "collector.start_intensity=0.2", "collector.flip_current_v=0"]
+    )
     cfg.collector.start_frames = 200
     own = OmegaConf.to_container(cfg, resolve=True)
     for done in (0, 100):
@@ -96,19 +98,23 @@ def test_start_stage_is_chosen_by_the_frames_done():
 
 
 def test_flip_current_v_reaches_the_workers_only():
-    """collector.flip_current_v sets the workers' current.flip_v_prob, in the start stage too; the run's own
-    config (which the evaluator gets) keeps 0."""
+    """collector.flip_current_v (default 0.5) sets the workers' current.flip_v_prob, in the start stage too;
+    the run's own config (which the evaluator gets) keeps 0; at 0 the workers get the run's config as it is."""
     from omegaconf import OmegaConf
 
     from auv_torchrl.training.loop import collector_stage
 
-    cfg = compose_tiny(["collector.flip_current_v=0.5", "collector.start_intensity=0.2"])
+    cfg = compose_tiny(["collector.start_intensity=0.2"])
+    assert cfg.collector.flip_current_v == 0.5
     cfg.collector.start_frames = 200
     own = OmegaConf.to_container(cfg, resolve=True)
     for done in (0, 300):
         stage, _ = collector_stage(cfg, own, done)
         assert stage["current"]["flip_v_prob"] == 0.5 and stage["env"] == own["env"]
     assert own["current"]["flip_v_prob"] == 0.0
+    cfg = compose_tiny(["collector.flip_current_v=0"])
+    own = OmegaConf.to_container(cfg, resolve=True)
+    assert collector_stage(cfg, own, 0) == (own, 400)
 
 
 def test_eval_rounds_leave_a_camera_video(tiny_run):

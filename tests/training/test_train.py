@@ -568,22 +568,27 @@ def test_a_start_stage_shared_by_two_intensities_forks_bit_identically(tmp_path)
 
 
 def test_a_run_saved_before_new_keys_resumes_with_their_defaults():
-    """A checkpoint's config from before collector.start_* existed (and with a key removed since) resumes: the new
-    keys take their composed values, every saved value is kept, and the config checks pass."""
+    """A checkpoint's config from before collector.start_* and flip_current_v existed (and with a key removed
+    since) resumes: the new keys take their composed values, except flip_current_v, which keeps the 0 the run
+    trained with unless overridden; every saved value is kept, and the config checks pass."""
     from omegaconf import OmegaConf
 
     from auv_torchrl.train import with_new_keys
     from auv_torchrl.training.validate import check_config
 
     composed = compose_tiny()
+    assert composed.collector.flip_current_v == 0.5
     old = OmegaConf.to_container(composed, resolve=True)
-    for key in ("start_intensity", "start_frames"):
+    for key in ("start_intensity", "start_frames", "flip_current_v"):
         del old["collector"][key]
     old["collector"].update(sync=False, worker_timeout_s=30.0)
-    saved = OmegaConf.create(old)
     with pytest.raises(Exception, match="start_frames"):
-        check_config(saved)
-    resumed = with_new_keys(saved, composed)
+        check_config(OmegaConf.create(old))
+    resumed = with_new_keys(OmegaConf.create(old), composed)
     check_config(resumed)
     assert resumed.collector.start_frames == 0 and resumed.collector.start_intensity is None
     assert resumed.collector.sync is False and resumed.collector.worker_timeout_s == 30.0
+    assert resumed.collector.flip_current_v == 0.0
+    given = compose_tiny(["collector.flip_current_v=0.25"])
+    resumed = with_new_keys(OmegaConf.create(old), given, ["collector.flip_current_v=0.25"])
+    assert resumed.collector.flip_current_v == 0.25

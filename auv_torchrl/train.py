@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Sequence
 
 import hydra
 from omegaconf import DictConfig
@@ -25,23 +24,20 @@ register_configs()
 
 
 # keys the schema gained with a default that trains differently from the runs saved before them: such a run,
-# resumed, goes on with the value it ran with unless the key is overridden on the command line
+# resumed, goes on with the value it ran with (a key given on the command line is in `saved` already)
 RAN_WITHOUT = {"collector.flip_current_v": 0.0}
 
 
-def with_new_keys(
-    saved: DictConfig, composed: DictConfig, overrides: Sequence[str] = (), prefix: str = ""
-) -> DictConfig:
-    """A resumed run's config (read untyped from its checkpoint) with the keys added to the schema since it was
-    saved, at their composed values (RAN_WITHOUT's keys, unless overridden, at the value the run ran with);
-    every saved key, one since removed included, is kept as saved."""
-    given = {o.lstrip("+~").split("=", 1)[0] for o in overrides}
+def with_new_keys(saved: DictConfig, composed: DictConfig, prefix: str = "") -> DictConfig:
+    """A resumed run's config (read untyped from its checkpoint, the command line's overrides merged in by
+    torchrl's resume_config) with the keys added to the schema since it was saved, at their composed values
+    (RAN_WITHOUT's at the value the run ran with); every saved key, one since removed included, is kept as saved."""
     for key, value in composed.items():
         dotted = f"{prefix}{key}"
         if key not in saved:
-            saved[key] = RAN_WITHOUT[dotted] if dotted in RAN_WITHOUT and dotted not in given else value
+            saved[key] = RAN_WITHOUT.get(dotted, value)
         elif isinstance(value, DictConfig) and isinstance(saved[key], DictConfig):
-            with_new_keys(saved[key], value, overrides, f"{dotted}.")
+            with_new_keys(saved[key], value, f"{dotted}.")
     return saved
 
 
@@ -58,7 +54,7 @@ def run(cfg: DictConfig, run_dir: str) -> dict:
         except CheckpointError as exc:
             raise CheckpointError(f"resume: {exc}") from None
         overrides = [o for o in _task_overrides() if not o.startswith("resume=")]
-        resumed = with_new_keys(resume_config(cfg, ckpt, overrides=overrides), cfg, overrides)
+        resumed = with_new_keys(resume_config(cfg, ckpt, overrides=overrides), cfg)
         resumed.resume = cfg.resume
         check_config(resumed)
         return train(resumed, cfg.resume, resume_path=ckpt)

@@ -567,7 +567,7 @@ def test_a_start_stage_shared_by_two_intensities_forks_bit_identically(tmp_path)
     assert not all(torch.equal(weights["i1.0"][k], v) for k, v in weights["i0.75"].items())
 
 
-def test_a_run_saved_before_new_keys_resumes_with_their_defaults():
+def test_a_run_saved_before_new_keys_resumes_with_their_defaults(tmp_path):
     """A checkpoint's config from before collector.start_* and flip_current_v existed (and with a key removed
     since) resumes: the new keys take their composed values, except flip_current_v, which keeps the 0 the run
     trained with unless overridden; every saved value is kept, and the config checks pass."""
@@ -589,6 +589,10 @@ def test_a_run_saved_before_new_keys_resumes_with_their_defaults():
     assert resumed.collector.start_frames == 0 and resumed.collector.start_intensity is None
     assert resumed.collector.sync is False and resumed.collector.worker_timeout_s == 30.0
     assert resumed.collector.flip_current_v == 0.0
-    given = compose_tiny(["collector.flip_current_v=0.25"])
-    resumed = with_new_keys(OmegaConf.create(old), given, ["collector.flip_current_v=0.25"])
+    # a key given on the command line reaches the saved config through torchrl's resume_config, as in auv-train
+    from torchrl.checkpoint import Checkpoint, resume_config
+
+    path = Checkpoint(config=old).save(tmp_path / "checkpoint")
+    given = resume_config(composed, path, overrides=["collector.flip_current_v=0.25"])
+    resumed = with_new_keys(given, compose_tiny(["collector.flip_current_v=0.25"]))
     assert resumed.collector.flip_current_v == 0.25

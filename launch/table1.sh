@@ -7,12 +7,21 @@
 #   INTENSITIES=0.25,1.0 FRAMES=400 EPISODES=3 bash launch/table1.sh   # a tiny sweep
 #   SELECT=1 bash launch/table1.sh      # each run's kept checkpoint that is best on validation episodes
 #   START_INTENSITY=0.5 START_FRAMES=240000 FRAMES=340000 bash launch/table1.sh   # a shared start stage
+#   START_MODE=warm START_INTENSITY=0.5 START_FRAMES=240000 FRAMES=100000 SELECT=agent WARMUP_UPDATES=2000 \
+#     KEEP=3 bash launch/table1.sh   # the per-AUV procedure per intensity: warm starts from a shared stage
 # With START_INTENSITY and START_FRAMES every job collects its first START_FRAMES frames at START_INTENSITY
 # (collector.start_intensity / start_frames), and FRAMES in all. That stage is the same computation for every
 # intensity of a seed (tested bit for bit), so it is trained once per seed, in $SWEEP_DIR/start/s<seed>/, and
 # each job resumes a copy of its last checkpoint at its own intensity: START_FRAMES + n x (FRAMES -
 # START_FRAMES) frames per seed instead of n x FRAMES. The stage keeps its replay buffer in its checkpoint
 # (checkpoint.save_buffer=true), which the jobs carry on. Not with LAUNCHER=slurm.
+# START_MODE=warm (default resume, the above): the stage is trained the same way (without its buffer), then each
+# job is a warm start from it (auv-train init_from=...) trained FRAMES frames at its intensity with a fresh
+# buffer, the critics trained first for WARMUP_UPDATES updates (algo.critic_warmup_updates). With SELECT=1|agent
+# the warm start is the stage's kept checkpoint best on validation at START_INTENSITY (mean success;
+# $SWEEP_DIR/select/start_s<seed>/), and each job's policy is chosen among the stage's and the job's kept
+# checkpoints on validation at the job's intensity (in JOB/select/): the per-AUV procedure of
+# launch/curriculum.sh, one warm stage per intensity. KEEP sets checkpoint.keep of every run.
 # Settings: see launch/common.sh. Layout: $SWEEP_DIR/train/i<intensity>_s<seed>/{policy.pt,eval.json,...},
 # $SWEEP_DIR/baselines/<policy>_i<intensity>/eval.json, $SWEEP_DIR/report/ (docs/REPORTING.md).
 # the jobs are independent: two side by side on 2 cores each train about as fast as one alone (a sync run leaves
@@ -21,32 +30,62 @@ LAUNCHER="${LAUNCHER:-local_parallel}"
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 SWEEP_DIR="${SWEEP_DIR:-multirun/table1/$(date -u +%Y-%m-%d_%H-%M-%S)}"
 GROUP="${GROUP:-table1-$(basename "$SWEEP_DIR")}"
-START_INTENSITY="${START_INTENSITY:-}" START_FRAMES="${START_FRAMES:-}"
-if [[ -n "$START_INTENSITY$START_FRAMES" ]]; then  # checked before anything is written
+START_INTENSITY="${START_INTENSITY:-}" START_FRAMES="${START_FRAMES:-}" START_MODE="${START_MODE:-resume}"
+KEEP="${KEEP:-}" WARMUP_UPDATES="${WARMUP_UPDATES:-}"
+case "$START_MODE" in resume | warm) ;; *) echo "table1: unknown START_MODE=$START_MODE (resume | warm)" >&2; exit 2 ;; esac
+if [[ -n "$START_INTENSITY$START_FRAMES" || "$START_MODE" == warm ]]; then  # checked before anything is written
   [[ -n "$START_INTENSITY" && -n "$START_FRAMES" ]] \
-    || { echo "table1: START_INTENSITY and START_FRAMES go together" >&2; exit 2; }
-  [[ "$START_FRAMES" =~ ^[0-9]+$ && "$FRAMES" =~ ^[0-9]+$ ]] && (( FRAMES > START_FRAMES )) \
-    || { echo "table1: a start stage needs FRAMES (the total) above START_FRAMES=$START_FRAMES" >&2; exit 2; }
+    || { echo "table1: START_INTENSITY and START_FRAMES go together (START_MODE=warm needs both)" >&2; exit 2; }
+  if [[ "$START_MODE" == warm ]]; then
+    [[ "$START_FRAMES" =~ ^[0-9]+$ && "$FRAMES" =~ ^[0-9]+$ ]] \
+      || { echo "table1: START_MODE=warm needs START_FRAMES and FRAMES (each job's frames) as integers" >&2; exit 2; }
+  else
+    [[ "$START_FRAMES" =~ ^[0-9]+$ && "$FRAMES" =~ ^[0-9]+$ ]] && (( FRAMES > START_FRAMES )) \
+      || { echo "table1: a start stage needs FRAMES (the total) above START_FRAMES=$START_FRAMES" >&2; exit 2; }
+  fi
   [[ "$LAUNCHER" != slurm ]] || { echo "table1: START_* is not supported with LAUNCHER=slurm" >&2; exit 2; }
 fi
+[[ -n "$WARMUP_UPDATES" && "$START_MODE" != warm ]] \
+  && { echo "table1: WARMUP_UPDATES is for START_MODE=warm (the warm starts)" >&2; exit 2; }
 mkdir -p "$SWEEP_DIR"
 START=$(date +%s)
 
 mapfile -t COMMON < <(train_common)
+[[ -n "$KEEP" ]] && COMMON+=("checkpoint.keep=$KEEP")
 if [[ -n "$START_INTENSITY$START_FRAMES" ]]; then
   STAGE=("collector.start_intensity=$START_INTENSITY" "collector.start_frames=$START_FRAMES"
     "collector.total_frames=$FRAMES")
   ckpt_name="checkpoint-$(printf '%012d' "$START_FRAMES")"
+  buffer=checkpoint.save_buffer=true  # the resumed jobs carry the stage's buffer on; warm starts begin afresh
+  [[ "$START_MODE" == warm ]] && buffer=checkpoint.save_buffer=false
   for s in ${SEEDS//,/ }; do  # the start stage, once per seed (a rerun keeps a finished one)
     start="$SWEEP_DIR/start/s$s"
     [[ -f "$start/policy.pt" ]] && continue
     mkdir -p "$SWEEP_DIR/start"
     echo "table1: start stage of seed $s at $START_INTENSITY m/s ($START_FRAMES frames)"
     "$BIN/auv-train" "seed=$s" "${COMMON[@]}" ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"} \
-      "current.intensity=$START_INTENSITY" "collector.total_frames=$START_FRAMES" checkpoint.save_buffer=true \
+      "current.intensity=$START_INTENSITY" "collector.total_frames=$START_FRAMES" "$buffer" \
       "hydra.run.dir=$start" \
       > "$start.log" 2>&1 || { echo "table1: start stage $start failed (see $start.log)" >&2; exit 1; }
   done
+fi
+if [[ "$START_MODE" == warm ]]; then
+  declare -A FROM=()  # per seed: the checkpoint (or run) every job of that seed starts from
+  for s in ${SEEDS//,/ }; do
+    start="$(cd "$SWEEP_DIR/start/s$s" && pwd)"
+    FROM[$s]="$start"
+    if [[ "${SELECT:-0}" != 0 ]]; then
+      best="$(SELECT=1 select_pool "$SWEEP_DIR/select/start_s$s" "$START_INTENSITY" "$start")" \
+        || { echo "table1: no warm start for seed $s (validation at $START_INTENSITY m/s failed)" >&2; exit 1; }
+      FROM[$s]="$(checkpoint_of "$best")"
+    fi
+  done
+  for i in ${INTENSITIES//,/ }; do for s in ${SEEDS//,/ }; do  # one warm start per job, at its intensity
+    [[ -f "$SWEEP_DIR/train/i${i}_s$s/policy.pt" ]] && continue
+    echo "i${i}_s$s current.intensity=$i seed=$s ${COMMON[*]} ${TRAIN_ARGS[*]} init_from=${FROM[$s]}" \
+      "${WARMUP_UPDATES:+algo.critic_warmup_updates=$WARMUP_UPDATES}"
+  done; done | { [[ "$LAUNCHER" == local_parallel ]] || AUV_N_JOBS=1; parallel_train; }
+elif [[ -n "$START_INTENSITY$START_FRAMES" ]]; then
   for i in ${INTENSITIES//,/ }; do for s in ${SEEDS//,/ }; do  # each job resumes a copy at its intensity
     job="$SWEEP_DIR/train/i${i}_s$s"
     [[ -f "$job/policy.pt" ]] && continue
@@ -78,7 +117,11 @@ for job in "$SWEEP_DIR"/train/*/; do
   job="${job%/}"
   [[ -f "$job/eval.json" ]] && continue
   inten="$(job_field "$job" current.intensity)"
-  policy="$(select_checkpoint "$job" "$inten")"
+  if [[ "$START_MODE" == warm && "${SELECT:-0}" != 0 ]]; then  # among the stage's and the job's checkpoints
+    policy="$(select_pool "$job/select" "$inten" "$SWEEP_DIR/start/s$(job_field "$job" seed)" "$job")"
+  else
+    policy="$(select_checkpoint "$job" "$inten")"
+  fi
   EVALS+=("$policy $inten $job/eval.json")
 done
 if (( ${#EVALS[@]} )); then printf '%s\n' "${EVALS[@]}" | eval_all; fi

@@ -127,6 +127,10 @@ def test_curriculum_bad_settings_are_named_before_anything_runs(tmp_path, env, m
         ({"START_INTENSITY": "0.5", "START_FRAMES": "1000", "FRAMES": "1000"}, "above START_FRAMES=1000"),
         ({"START_INTENSITY": "0.5", "START_FRAMES": "1e3", "FRAMES": "2000"}, "above START_FRAMES=1e3"),
         ({"START_INTENSITY": "0.5", "START_FRAMES": "10", "FRAMES": "20", "LAUNCHER": "slurm"}, "slurm"),
+        ({"START_MODE": "cold"}, "unknown START_MODE=cold (resume | warm)"),
+        ({"START_MODE": "warm", "FRAMES": "20"}, "START_MODE=warm needs both"),
+        ({"START_MODE": "warm", "START_INTENSITY": "0.5", "START_FRAMES": "10"}, "FRAMES (each job's frames)"),
+        ({"WARMUP_UPDATES": "2000"}, "WARMUP_UPDATES is for START_MODE=warm"),
     ],
 )
 def test_table1_start_stage_bad_settings_are_named_before_anything_runs(tmp_path, env, message):

@@ -156,6 +156,40 @@ def test_tiny_table1_with_a_shared_start_stage(tmp_path):
 
 
 @pytest.mark.slow
+def test_tiny_table1_with_warm_starts_from_a_shared_stage(tmp_path):
+    """START_MODE=warm SELECT=agent: the stage at 0.5 m/s once, each job a warm start from its checkpoint best on
+    validation there, critics first; each job's actors chosen per AUV among the stage's and the job's kept
+    checkpoints on validation at the job's intensity."""
+    sweep = tmp_path / "table1"
+    r = _run("table1.sh", tmp_path, SWEEP_DIR=str(sweep), INTENSITIES="0.25,1.0", START_MODE="warm",
+             START_INTENSITY="0.5", START_FRAMES="100", SELECT="agent", WARMUP_UPDATES="2", KEEP="2",
+             VAL_EPISODES="2", EVAL_JOBS="2", BASELINES="0")  # fmt: skip
+    assert r.stdout.count("start stage of seed 0") == 1
+    stage = sweep / "start" / "s0"
+    cfg = yaml.safe_load((stage / "config.yaml").read_text())
+    assert cfg["current"]["intensity"] == 0.5 and cfg["collector"]["total_frames"] == 100
+    assert cfg["checkpoint"]["save_buffer"] is False and cfg["checkpoint"]["keep"] == 2
+    cks = ("checkpoint-000000000050", "checkpoint-000000000100")
+    vals = [stage / "select" / ck / "validation_i0.5.json" for ck in cks]
+    res = [json.loads(v.read_text()) for v in vals]
+    first = max(range(2), key=lambda c: (res[c]["mean_success_rate"], c))
+    assert Path((sweep / "select" / "start_s0" / "chosen.txt").read_text().strip()) == vals[first].parent
+    for inten in ("0.25", "1.0"):
+        job = sweep / "train" / f"i{inten}_s0"
+        cfg = yaml.safe_load((job / "config.yaml").read_text())
+        assert cfg["current"]["intensity"] == float(inten) and cfg["collector"]["total_frames"] == 100
+        assert Path(cfg["init_from"]) == stage / "checkpoints" / cks[first]
+        assert cfg["algo"]["critic_warmup_updates"] == 2 and cfg["collector"]["start_frames"] == 0
+        chosen = json.loads((job / "select" / "agents" / "chosen.json").read_text())
+        pool = [d / "select" / ck / f"validation_i{inten}.json" for d in (stage, job) for ck in cks]
+        assert chosen["candidates"] == [str(v) for v in pool]
+        ev = json.loads((job / "eval.json").read_text())
+        assert ev["config"]["checkpoint"] == str(job / "select" / "agents" / "policy.pt")
+        assert ev["intensity"] == float(inten) and ev["episodes"] == 2
+    assert "1.00 m/s" in (sweep / "report" / "report.md").read_text()
+
+
+@pytest.mark.slow
 def test_tiny_curriculum_end_to_end(tmp_path):
     """Base run at 0.5 m/s, then 1.0 and 0.25 warm-started from it; a rerun keeps the stages; BASE_RUN reuses
     a trained run as the base stage."""

@@ -2,13 +2,14 @@
 # Table 1 of the letter: one training run per (current intensity, seed), each evaluated at its own intensity
 # on held-out routes and seeds (150 episodes), los/random baselines evaluated the same way, then auv-report.
 #   bash launch/table1.sh                                   # the default recipe (make sweep), 2 jobs at once
+#   RECIPE=per-auv bash launch/table1.sh                    # the per-AUV procedure per intensity (below)
 #   LAUNCHER=basic bash launch/table1.sh                    # one job at a time (Hydra's basic launcher)
 #   SEEDS=0,1,2 LAUNCHER=local_parallel AUV_N_JOBS=4 bash launch/table1.sh algo=vhm_sac_paper
-#   INTENSITIES=0.25,1.0 FRAMES=400 EPISODES=3 bash launch/table1.sh   # a tiny sweep
-#   SELECT=1 bash launch/table1.sh      # each run's kept checkpoint that is best on validation episodes
-#   START_INTENSITY=0.5 START_FRAMES=240000 FRAMES=340000 bash launch/table1.sh   # a shared start stage
+#   RECIPE=plain INTENSITIES=0.25,1.0 FRAMES=400 EPISODES=3 bash launch/table1.sh   # a tiny sweep
+#   RECIPE=plain SELECT=1 bash launch/table1.sh   # each run's kept checkpoint best on validation episodes
+#   RECIPE=plain START_INTENSITY=0.5 START_FRAMES=240000 FRAMES=340000 bash launch/table1.sh   # a start stage
 #   START_MODE=warm START_INTENSITY=0.5 START_FRAMES=240000 FRAMES=100000 SELECT=agent WARMUP_UPDATES=2000 \
-#     KEEP=3 bash launch/table1.sh   # the per-AUV procedure per intensity: warm starts from a shared stage
+#     KEEP=3 bash launch/table1.sh   # = RECIPE=per-auv: the per-AUV procedure per intensity, from a shared stage
 # With START_INTENSITY and START_FRAMES every job collects its first START_FRAMES frames at START_INTENSITY
 # (collector.start_intensity / start_frames), and FRAMES in all. That stage is the same computation for every
 # intensity of a seed (tested bit for bit), so it is trained once per seed, in $SWEEP_DIR/start/s<seed>/, and
@@ -21,12 +22,24 @@
 # the warm start is the stage's kept checkpoint best on validation at START_INTENSITY (mean success;
 # $SWEEP_DIR/select/start_s<seed>/), and each job's policy is chosen among the stage's and the job's kept
 # checkpoints on validation at the job's intensity (in JOB/select/): the per-AUV procedure of
-# launch/curriculum.sh, one warm stage per intensity. KEEP sets checkpoint.keep of every run.
+# launch/curriculum.sh, one warm stage per intensity. KEEP sets checkpoint.keep of every run. With LAUNCHER=basic
+# or slurm the warm starts of a seed are one Hydra multirun (slurm: the stage too is a job of its own).
+# RECIPE=per-auv gives the settings above that are not set their values of the per-AUV procedure per intensity:
+# START_MODE=warm START_INTENSITY=0.5 START_FRAMES=240000 FRAMES=100000 SELECT=agent WARMUP_UPDATES=2000 KEEP=3
+# (docs/RESULTS.md). RECIPE=plain (default) leaves every setting as given: without START_*, one run from scratch
+# per intensity.
 # Settings: see launch/common.sh. Layout: $SWEEP_DIR/train/i<intensity>_s<seed>/{policy.pt,eval.json,...},
 # $SWEEP_DIR/baselines/<policy>_i<intensity>/eval.json, $SWEEP_DIR/report/ (docs/REPORTING.md).
 # the jobs are independent: two side by side on 2 cores each train about as fast as one alone (a sync run leaves
 # the workers idle while it updates, and the learner while they collect; docs/REPORTING.md)
 LAUNCHER="${LAUNCHER:-local_parallel}"
+RECIPE="${RECIPE:-plain}"
+case "$RECIPE" in
+  per-auv) : "${START_MODE:=warm}" "${START_INTENSITY:=0.5}" "${START_FRAMES:=240000}" "${FRAMES:=100000}" \
+    "${SELECT:=agent}" "${WARMUP_UPDATES:=2000}" "${KEEP:=3}" ;;
+  plain) ;;
+  *) echo "table1: unknown RECIPE=$RECIPE (per-auv | plain)" >&2; exit 2 ;;
+esac
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 SWEEP_DIR="${SWEEP_DIR:-multirun/table1/$(date -u +%Y-%m-%d_%H-%M-%S)}"
 GROUP="${GROUP:-table1-$(basename "$SWEEP_DIR")}"
@@ -43,7 +56,8 @@ if [[ -n "$START_INTENSITY$START_FRAMES" || "$START_MODE" == warm ]]; then  # ch
     [[ "$START_FRAMES" =~ ^[0-9]+$ && "$FRAMES" =~ ^[0-9]+$ ]] && (( FRAMES > START_FRAMES )) \
       || { echo "table1: a start stage needs FRAMES (the total) above START_FRAMES=$START_FRAMES" >&2; exit 2; }
   fi
-  [[ "$LAUNCHER" != slurm ]] || { echo "table1: START_* is not supported with LAUNCHER=slurm" >&2; exit 2; }
+  [[ "$LAUNCHER" != slurm || "$START_MODE" == warm ]] \
+    || { echo "table1: START_* is not supported with LAUNCHER=slurm (START_MODE=warm is)" >&2; exit 2; }
 fi
 [[ -n "$WARMUP_UPDATES" && "$START_MODE" != warm ]] \
   && { echo "table1: WARMUP_UPDATES is for START_MODE=warm (the warm starts)" >&2; exit 2; }
@@ -63,10 +77,15 @@ if [[ -n "$START_INTENSITY$START_FRAMES" ]]; then
     [[ -f "$start/policy.pt" ]] && continue
     mkdir -p "$SWEEP_DIR/start"
     echo "table1: start stage of seed $s at $START_INTENSITY m/s ($START_FRAMES frames)"
-    "$BIN/auv-train" "seed=$s" "${COMMON[@]}" ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"} \
-      "current.intensity=$START_INTENSITY" "collector.total_frames=$START_FRAMES" "$buffer" \
-      "hydra.run.dir=$start" \
-      > "$start.log" 2>&1 || { echo "table1: start stage $start failed (see $start.log)" >&2; exit 1; }
+    stage=("seed=$s" "${COMMON[@]}" ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"} "current.intensity=$START_INTENSITY"
+      "collector.total_frames=$START_FRAMES" "$buffer")
+    if [[ "$LAUNCHER" == slurm ]]; then  # one job of its own on the cluster (START_MODE=warm only)
+      "$BIN/auv-train" -m "${stage[@]}" "$LAUNCH_ARG" "hydra.sweep.dir=$SWEEP_DIR/start" "hydra.sweep.subdir=s$s" \
+        > "$start.log" 2>&1 || { echo "table1: start stage $start failed (see $start.log)" >&2; exit 1; }
+    else
+      "$BIN/auv-train" "${stage[@]}" "hydra.run.dir=$start" \
+        > "$start.log" 2>&1 || { echo "table1: start stage $start failed (see $start.log)" >&2; exit 1; }
+    fi
   done
 fi
 if [[ "$START_MODE" == warm ]]; then
@@ -80,11 +99,23 @@ if [[ "$START_MODE" == warm ]]; then
       FROM[$s]="$(checkpoint_of "$best")"
     fi
   done
-  for i in ${INTENSITIES//,/ }; do for s in ${SEEDS//,/ }; do  # one warm start per job, at its intensity
-    [[ -f "$SWEEP_DIR/train/i${i}_s$s/policy.pt" ]] && continue
-    echo "i${i}_s$s current.intensity=$i seed=$s ${COMMON[*]} ${TRAIN_ARGS[*]} init_from=${FROM[$s]}" \
-      "${WARMUP_UPDATES:+algo.critic_warmup_updates=$WARMUP_UPDATES}"
-  done; done | { [[ "$LAUNCHER" == local_parallel ]] || AUV_N_JOBS=1; parallel_train; }
+  WARM_ARGS=(${WARMUP_UPDATES:+"algo.critic_warmup_updates=$WARMUP_UPDATES"})
+  if [[ "$LAUNCHER" == local_parallel ]]; then
+    for i in ${INTENSITIES//,/ }; do for s in ${SEEDS//,/ }; do  # one warm start per job, at its intensity
+      [[ -f "$SWEEP_DIR/train/i${i}_s$s/policy.pt" ]] && continue
+      echo "i${i}_s$s current.intensity=$i seed=$s ${COMMON[*]} ${TRAIN_ARGS[*]} init_from=${FROM[$s]}" \
+        "${WARM_ARGS[*]}"
+    done; done | parallel_train
+  else  # a Hydra multirun per seed over its unfinished intensities (basic: one at a time; slurm: an array)
+    for s in ${SEEDS//,/ }; do
+      todo=()
+      for i in ${INTENSITIES//,/ }; do [[ -f "$SWEEP_DIR/train/i${i}_s$s/policy.pt" ]] || todo+=("$i"); done
+      (( ${#todo[@]} )) || continue
+      "$BIN/auv-train" -m "current.intensity=$(IFS=,; echo "${todo[*]}")" "seed=$s" "${COMMON[@]}" \
+        "$LAUNCH_ARG" hydra/output=table1 "hydra.sweep.dir=$SWEEP_DIR/train" ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"} \
+        "init_from=${FROM[$s]}" ${WARM_ARGS[@]+"${WARM_ARGS[@]}"}
+    done
+  fi
 elif [[ -n "$START_INTENSITY$START_FRAMES" ]]; then
   for i in ${INTENSITIES//,/ }; do for s in ${SEEDS//,/ }; do  # each job resumes a copy at its intensity
     job="$SWEEP_DIR/train/i${i}_s$s"

@@ -129,12 +129,34 @@ def test_curriculum_bad_settings_are_named_before_anything_runs(tmp_path, env, m
         ({"START_INTENSITY": "0.5", "START_FRAMES": "10", "FRAMES": "20", "LAUNCHER": "slurm"}, "slurm"),
         ({"START_MODE": "cold"}, "unknown START_MODE=cold (resume | warm)"),
         ({"START_MODE": "warm", "FRAMES": "20"}, "START_MODE=warm needs both"),
-        ({"START_MODE": "warm", "START_INTENSITY": "0.5", "START_FRAMES": "10"}, "FRAMES (each job's frames)"),
+        (
+            {"START_MODE": "warm", "START_INTENSITY": "0.5", "START_FRAMES": "10"},
+            "FRAMES (each job's frames)",
+        ),
         ({"WARMUP_UPDATES": "2000"}, "WARMUP_UPDATES is for START_MODE=warm"),
     ],
 )
 def test_table1_start_stage_bad_settings_are_named_before_anything_runs(tmp_path, env, message):
-    _exits_2_before_anything_runs(tmp_path, "table1.sh", env, message)
+    """With RECIPE=plain every START_* setting is as given (RECIPE=per-auv fills them in)."""
+    _exits_2_before_anything_runs(tmp_path, "table1.sh", {"RECIPE": "plain", **env}, message)
+
+
+@pytest.mark.parametrize(
+    ("env", "message"),
+    [
+        ({"RECIPE": "paper"}, "unknown RECIPE=paper (per-auv | plain)"),
+        (
+            {"START_FRAMES": "1e3"},
+            "START_MODE=warm needs START_FRAMES and FRAMES (each job's frames) as integers",
+        ),
+        (
+            {"START_MODE": "resume"},
+            "needs FRAMES (the total) above START_FRAMES=240000",
+        ),  # the recipe's 100000
+    ],
+)
+def test_table1_per_auv_recipe_bad_settings_are_named_before_anything_runs(tmp_path, env, message):
+    _exits_2_before_anything_runs(tmp_path, "table1.sh", {"RECIPE": "per-auv", **env}, message)
 
 
 def test_job_config_prefers_the_runs_own_config(tmp_path):

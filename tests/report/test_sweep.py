@@ -41,6 +41,7 @@ def test_tiny_table1_and_robust_sweeps_end_to_end(tmp_path):
     _run(
         "table1.sh",
         tmp_path,
+        RECIPE="plain",  # one run from scratch per intensity
         SWEEP_DIR=str(sweep),
         INTENSITIES="0.25,1.0",
         VIDEO="1",
@@ -135,8 +136,8 @@ def test_tiny_table1_with_a_shared_start_stage(tmp_path):
     import torch
 
     sweep = tmp_path / "table1"
-    r = _run("table1.sh", tmp_path, SWEEP_DIR=str(sweep), INTENSITIES="0.25,1.0", START_INTENSITY="0.5",
-             START_FRAMES="50", BASELINES="0")  # fmt: skip
+    r = _run("table1.sh", tmp_path, RECIPE="plain", SWEEP_DIR=str(sweep), INTENSITIES="0.25,1.0",
+             START_INTENSITY="0.5", START_FRAMES="50", BASELINES="0")  # fmt: skip
     assert r.stdout.count("start stage of seed 0") == 1
     start = yaml.safe_load((sweep / "start" / "s0" / "config.yaml").read_text())
     assert start["current"]["intensity"] == 0.5 and start["collector"]["total_frames"] == 50
@@ -156,14 +157,17 @@ def test_tiny_table1_with_a_shared_start_stage(tmp_path):
 
 
 @pytest.mark.slow
-def test_tiny_table1_with_warm_starts_from_a_shared_stage(tmp_path):
-    """START_MODE=warm SELECT=agent: the stage at 0.5 m/s once, each job a warm start from its checkpoint best on
-    validation there, critics first; each job's actors chosen per AUV among the stage's and the job's kept
-    checkpoints on validation at the job's intensity."""
+@pytest.mark.parametrize(
+    "launcher", ["local_parallel", "basic"]
+)  # basic: the jobs as a Hydra multirun (as slurm)
+def test_tiny_table1_per_auv_recipe_warm_starts_from_a_shared_stage(tmp_path, launcher):
+    """RECIPE=per-auv (START_MODE=warm SELECT=agent, the stage at 0.5 m/s; only its sizes made tiny): the
+    stage once, each job a warm start from its checkpoint best on validation there, critics first; each job's
+    actors chosen per AUV among the stage's and the job's kept checkpoints on validation at the job's intensity."""
     sweep = tmp_path / "table1"
-    r = _run("table1.sh", tmp_path, SWEEP_DIR=str(sweep), INTENSITIES="0.25,1.0", START_MODE="warm",
-             START_INTENSITY="0.5", START_FRAMES="100", SELECT="agent", WARMUP_UPDATES="2", KEEP="2",
-             VAL_EPISODES="2", EVAL_JOBS="2", BASELINES="0")  # fmt: skip
+    r = _run("table1.sh", tmp_path, RECIPE="per-auv", SWEEP_DIR=str(sweep), INTENSITIES="0.25,1.0",
+             START_FRAMES="100", WARMUP_UPDATES="2", KEEP="2", VAL_EPISODES="2", EVAL_JOBS="2", BASELINES="0",
+             LAUNCHER=launcher)  # fmt: skip
     assert r.stdout.count("start stage of seed 0") == 1
     stage = sweep / "start" / "s0"
     cfg = yaml.safe_load((stage / "config.yaml").read_text())

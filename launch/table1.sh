@@ -2,14 +2,14 @@
 # Table 1 of the letter: one training run per (current intensity, seed), each evaluated at its own intensity
 # on held-out routes and seeds (150 episodes), los/random baselines evaluated the same way, then auv-report.
 #   bash launch/table1.sh                                   # the default recipe (make sweep), 2 jobs at once
-#   RECIPE=per-auv bash launch/table1.sh                    # the per-AUV procedure per intensity (below)
+#   RECIPE=plain bash launch/table1.sh                      # one run from scratch per intensity (140k frames)
 #   LAUNCHER=basic bash launch/table1.sh                    # one job at a time (Hydra's basic launcher)
 #   SEEDS=0,1,2 LAUNCHER=local_parallel AUV_N_JOBS=4 bash launch/table1.sh algo=vhm_sac_paper
 #   RECIPE=plain INTENSITIES=0.25,1.0 FRAMES=400 EPISODES=3 bash launch/table1.sh   # a tiny sweep
 #   RECIPE=plain SELECT=1 bash launch/table1.sh   # each run's kept checkpoint best on validation episodes
 #   RECIPE=plain START_INTENSITY=0.5 START_FRAMES=240000 FRAMES=340000 bash launch/table1.sh   # a start stage
 #   START_MODE=warm START_INTENSITY=0.5 START_FRAMES=240000 FRAMES=100000 SELECT=agent WARMUP_UPDATES=2000 \
-#     KEEP=3 bash launch/table1.sh   # = RECIPE=per-auv: the per-AUV procedure per intensity, from a shared stage
+#     KEEP=3 bash launch/table1.sh   # = the default: the per-AUV procedure per intensity, from a shared stage
 # With START_INTENSITY and START_FRAMES every job collects its first START_FRAMES frames at START_INTENSITY
 # (collector.start_intensity / start_frames), and FRAMES in all. That stage is the same computation for every
 # intensity of a seed (tested bit for bit), so it is trained once per seed, in $SWEEP_DIR/start/s<seed>/, and
@@ -24,16 +24,16 @@
 # checkpoints on validation at the job's intensity (in JOB/select/): the per-AUV procedure of
 # launch/curriculum.sh, one warm stage per intensity. KEEP sets checkpoint.keep of every run. With LAUNCHER=basic
 # or slurm the warm starts of a seed are one Hydra multirun (slurm: the stage too is a job of its own).
-# RECIPE=per-auv gives the settings above that are not set their values of the per-AUV procedure per intensity:
-# START_MODE=warm START_INTENSITY=0.5 START_FRAMES=240000 FRAMES=100000 SELECT=agent WARMUP_UPDATES=2000 KEEP=3
-# (docs/RESULTS.md). RECIPE=plain (default) leaves every setting as given: without START_*, one run from scratch
-# per intensity.
+# RECIPE=per-auv (default) gives the settings above that are not set their values of the per-AUV procedure per
+# intensity: START_MODE=warm START_INTENSITY=0.5 START_FRAMES=240000 FRAMES=100000 SELECT=agent
+# WARMUP_UPDATES=2000 KEEP=3 (docs/RESULTS.md). RECIPE=plain leaves every setting as given: without START_*, one
+# run from scratch per intensity, the sweep of every Table 1 of the default recipe before 2026-12-22's warm one.
 # Settings: see launch/common.sh. Layout: $SWEEP_DIR/train/i<intensity>_s<seed>/{policy.pt,eval.json,...},
 # $SWEEP_DIR/baselines/<policy>_i<intensity>/eval.json, $SWEEP_DIR/report/ (docs/REPORTING.md).
 # the jobs are independent: two side by side on 2 cores each train about as fast as one alone (a sync run leaves
 # the workers idle while it updates, and the learner while they collect; docs/REPORTING.md)
 LAUNCHER="${LAUNCHER:-local_parallel}"
-RECIPE="${RECIPE:-plain}"
+RECIPE="${RECIPE:-per-auv}"
 case "$RECIPE" in
   per-auv) : "${START_MODE:=warm}" "${START_INTENSITY:=0.5}" "${START_FRAMES:=240000}" "${FRAMES:=100000}" \
     "${SELECT:=agent}" "${WARMUP_UPDATES:=2000}" "${KEEP:=3}" ;;

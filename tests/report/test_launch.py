@@ -159,6 +159,11 @@ def test_table1_per_auv_recipe_bad_settings_are_named_before_anything_runs(tmp_p
     _exits_2_before_anything_runs(tmp_path, "table1.sh", {"RECIPE": "per-auv", **env}, message)
 
 
+def test_table1_default_recipe_is_the_per_auv_procedure(tmp_path):
+    """`make sweep` with nothing set fills in the per-AUV recipe: its START_FRAMES=240000 is what the error names."""
+    _exits_2_before_anything_runs(tmp_path, "table1.sh", {"START_MODE": "resume"}, "START_FRAMES=240000")
+
+
 def test_job_config_prefers_the_runs_own_config(tmp_path):
     """A resumed run's config.yaml (rewritten at each start) over its launch's .hydra/config.yaml."""
     import sys

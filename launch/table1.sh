@@ -64,8 +64,8 @@ fi
 mkdir -p "$SWEEP_DIR"
 START=$(date +%s)
 
-mapfile -t COMMON < <(train_common)
-[[ -n "$KEEP" ]] && COMMON+=("checkpoint.keep=$KEEP")
+sweep_common() { train_common; [[ -z "$KEEP" ]] || echo "checkpoint.keep=$KEEP"; }
+mapfile -t COMMON < <(sweep_common)
 if [[ -n "$START_INTENSITY$START_FRAMES" ]]; then
   STAGE=("collector.start_intensity=$START_INTENSITY" "collector.start_frames=$START_FRAMES"
     "collector.total_frames=$FRAMES")
@@ -77,7 +77,8 @@ if [[ -n "$START_INTENSITY$START_FRAMES" ]]; then
     [[ -f "$start/policy.pt" ]] && continue
     mkdir -p "$SWEEP_DIR/start"
     echo "table1: start stage of seed $s at $START_INTENSITY m/s ($START_FRAMES frames)"
-    stage=("seed=$s" "${COMMON[@]}" ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"} "current.intensity=$START_INTENSITY"
+    mapfile -t stage < <(FRAMES="" sweep_common)  # the stage's frames are START_FRAMES, given once below
+    stage=("seed=$s" "${stage[@]}" ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"} "current.intensity=$START_INTENSITY"
       "collector.total_frames=$START_FRAMES" "$buffer")
     if [[ "$LAUNCHER" == slurm ]]; then  # one job of its own on the cluster (START_MODE=warm only)
       "$BIN/auv-train" -m "${stage[@]}" "$LAUNCH_ARG" "hydra.sweep.dir=$SWEEP_DIR/start" "hydra.sweep.subdir=s$s" \

@@ -157,9 +157,7 @@ def test_tiny_table1_with_a_shared_start_stage(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "launcher", ["local_parallel", "basic"]
-)  # basic: the jobs as a Hydra multirun (as slurm)
+@pytest.mark.parametrize("launcher", ["local_parallel", "basic"])  # basic: the jobs as one Hydra multirun
 def test_tiny_table1_per_auv_recipe_warm_starts_from_a_shared_stage(tmp_path, launcher):
     """RECIPE=per-auv (START_MODE=warm SELECT=agent, the stage at 0.5 m/s; only its sizes made tiny): the
     stage once, each job a warm start from its checkpoint best on validation there, critics first; each job's

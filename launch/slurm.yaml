@@ -1,0 +1,1 @@
+../conf/hydra/launcher/slurm.yaml

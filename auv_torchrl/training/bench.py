@@ -29,11 +29,15 @@ def _time(fn, reps: int) -> float:
     return (time.perf_counter() - t0) / reps * 1000.0
 
 
-def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3, rounds: int = 5) -> dict:
+def bench_sac_update(batches=(4, 64, 256), sizes=(32, 64), reps: int = 3, rounds: int = 5) -> dict:
     """ms per SAC update of all 3 agents: one stacked update (grouped convolutions, as trained, and the torchrl
     modules' vmapped forward) vs a Python loop of 3 per-agent updates. The three alternate, `reps` updates each,
     over `rounds` rounds; medians, and the median of each round's loop / stacked ratio (a shared host's speed
-    drifts within seconds, so a ratio within a round is the steadier figure)."""
+    drifts within seconds, so a ratio within a round is the steadier figure).
+
+    Per camera size, `scaling` splits each update's time into a fixed cost and a cost per sample, from the smallest
+    and the largest batch: vectorising removes per-call work (the fixed cost), while the work per sample, the same
+    convolutions, is what the loop pays too; `per_sample_loop_over_stacked` is the ratio a large batch tends to."""
     from auv_torchrl.agents.networks import StackedAgentNet
     from auv_torchrl.training.memory import retain_freed_memory
 
@@ -52,6 +56,7 @@ def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3, rounds: i
         "rounds": rounds,
         "retain_freed_memory": retained,
     }
+    by_batch: dict[int, dict[int, dict[str, float]]] = {}
     for size, batch in ((s, b) for s in sizes for b in batches):
         spec = NetSpec(image_size=size)
         td = _fake_replay_batch(batch, size)
@@ -65,9 +70,28 @@ def bench_sac_update(batches=(64, 256), sizes=(32, 64), reps: int = 3, rounds: i
             for k, update in runs.items():
                 times[k].append(_time(partial(update, td), reps))
         ratios = [lp / st for lp, st in zip(times["loop_ms"], times["stacked_ms"], strict=True)]
-        out[f"{size}x{size}_batch{batch}"] = {k: round(statistics.median(v), 1) for k, v in times.items()} | {
+        medians = {k: statistics.median(v) for k, v in times.items()}
+        out[f"{size}x{size}_batch{batch}"] = {k: round(v, 1) for k, v in medians.items()} | {
             "loop_over_stacked": round(statistics.median(ratios), 2)
         }
+        by_batch.setdefault(size, {})[batch] = medians
+    if len(batches) > 1:
+        for size, rows in by_batch.items():
+            out[f"{size}x{size}_scaling"] = update_scaling(rows)
+    return out
+
+
+def update_scaling(rows: dict[int, dict[str, float]]) -> dict:
+    """{batch: {"stacked_ms", "loop_ms", ...}} -> the fixed ms and ms per sample of the stacked and loop updates,
+    a line through the smallest and the largest batch."""
+    lo, hi = min(rows), max(rows)
+    out = {"batches": [lo, hi]}
+    for k in ("stacked", "loop"):
+        per = (rows[hi][f"{k}_ms"] - rows[lo][f"{k}_ms"]) / (hi - lo)
+        out[f"{k}_fixed_ms"] = round(rows[lo][f"{k}_ms"] - lo * per, 2)
+        out[f"{k}_per_sample_ms"] = round(per, 4)
+    st = out["stacked_per_sample_ms"]
+    out["per_sample_loop_over_stacked"] = round(out["loop_per_sample_ms"] / st, 2) if st > 0 else None
     return out
 
 

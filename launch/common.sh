@@ -2,6 +2,7 @@
 #   INTENSITIES  current intensities (m/s), comma-separated        default 0.25,0.5,0.75,1.0
 #   SEEDS        training seeds, comma-separated                    default 0
 #   FRAMES       collector.total_frames per run (empty: the recipe's default)
+#   KEEP         checkpoint.keep of every training run (empty: the recipe's default)
 #   EPISODES     evaluation episodes per (policy, intensity, seed)  default 150
 #   TRAIN_EVAL_EPISODES, EVAL_EVERY  the training-time learning-curve evaluator (eval.episodes,
 #                eval.every_frames of auv-train; empty: the recipe's defaults). Table 1 cells come from the
@@ -40,6 +41,7 @@ export MUJOCO_GL="${MUJOCO_GL:-egl}" PYOPENGL_PLATFORM="${PYOPENGL_PLATFORM:-egl
 INTENSITIES="${INTENSITIES:-0.25,0.5,0.75,1.0}"
 SEEDS="${SEEDS:-0}"
 FRAMES="${FRAMES:-}"
+KEEP="${KEEP:-}"
 EPISODES="${EPISODES:-150}"
 LAUNCHER="${LAUNCHER:-basic}"
 LOGGER="${LOGGER:-csv}"
@@ -82,6 +84,7 @@ train_common() {  # overrides every training job of a sweep gets
   [[ -n "$TRAIN_EVAL_EPISODES" ]] && out+=("eval.episodes=$TRAIN_EVAL_EPISODES")
   [[ -n "$EVAL_EVERY" ]] && out+=("eval.every_frames=$EVAL_EVERY")
   [[ "$LOGGER" == wandb ]] && out+=("logger.group=$GROUP")
+  [[ -n "$KEEP" ]] && out+=("checkpoint.keep=$KEEP")
   printf '%s\n' "${out[@]}"
 }
 

@@ -12,8 +12,8 @@
 #     cell's policy is chosen per AUV among the kept checkpoints of the base and of the stages on the way to it
 #   POOL=all SELECT=agent WARM=1.0 ... bash launch/curriculum.sh   # the same, every stage's checkpoints in each pool
 # Settings: see launch/common.sh, plus BASE, BASE_FRAMES, STEP_FRAMES, BASE_RUN, WARM (comma-separated, default
-# every intensity but BASE), WARMUP_UPDATES (algo.critic_warmup_updates of the warm-started stages) and KEEP
-# (checkpoint.keep of every stage); FRAMES is not used. With SELECT=1|agent (select_pool in launch/common.sh)
+# every intensity but BASE), WARMUP_UPDATES (algo.critic_warmup_updates of the warm-started stages); KEEP
+# (checkpoint.keep) applies to every stage; FRAMES is not used. With SELECT=1|agent (select_pool in launch/common.sh)
 # the candidates at an intensity are validated there; the choice lies in $SWEEP_DIR/select/i<intensity>_s<seed>/.
 # POOL says whose kept checkpoints are candidates for a cell's policy: chain (default) the base's and those of the
 # stages on the way out to its intensity; all the base's and every stage's of the seed. A warm start is chosen
@@ -29,7 +29,6 @@ STEP_FRAMES="${STEP_FRAMES:-100000}"
 BASE_RUN="${BASE_RUN:-}"
 WARM="${WARM:-}"
 WARMUP_UPDATES="${WARMUP_UPDATES:-}"
-KEEP="${KEEP:-}"
 POOL="${POOL:-chain}"
 SWEEP_DIR="${SWEEP_DIR:-multirun/curriculum/$(date -u +%Y-%m-%d_%H-%M-%S)}"
 GROUP="${GROUP:-curriculum-$(basename "$SWEEP_DIR")}"
@@ -73,7 +72,6 @@ START=$(date +%s)
 export EVAL_LABEL="${EVAL_LABEL:-sac-curriculum}"
 
 mapfile -t COMMON < <(train_common)
-[[ -n "$KEEP" ]] && COMMON+=("checkpoint.keep=$KEEP")
 train_stage() {  # train_stage SUBDIR OVERRIDE...: one auv-train in $SWEEP_DIR/train/SUBDIR, logged beside it
   local sub="$1"; shift
   [[ -f "$SWEEP_DIR/train/$sub/policy.pt" ]] && { echo "curriculum: $sub done, kept"; return 0; }

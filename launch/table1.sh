@@ -44,7 +44,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 SWEEP_DIR="${SWEEP_DIR:-multirun/table1/$(date -u +%Y-%m-%d_%H-%M-%S)}"
 GROUP="${GROUP:-table1-$(basename "$SWEEP_DIR")}"
 START_INTENSITY="${START_INTENSITY:-}" START_FRAMES="${START_FRAMES:-}" START_MODE="${START_MODE:-resume}"
-KEEP="${KEEP:-}" WARMUP_UPDATES="${WARMUP_UPDATES:-}"
+WARMUP_UPDATES="${WARMUP_UPDATES:-}"
 case "$START_MODE" in resume | warm) ;; *) echo "table1: unknown START_MODE=$START_MODE (resume | warm)" >&2; exit 2 ;; esac
 if [[ -n "$START_INTENSITY$START_FRAMES" || "$START_MODE" == warm ]]; then  # checked before anything is written
   [[ -n "$START_INTENSITY" && -n "$START_FRAMES" ]] \
@@ -64,12 +64,8 @@ fi
 mkdir -p "$SWEEP_DIR"
 START=$(date +%s)
 
-sweep_common() { train_common; [[ -z "$KEEP" ]] || echo "checkpoint.keep=$KEEP"; }
-mapfile -t COMMON < <(sweep_common)
+mapfile -t COMMON < <(train_common)
 if [[ -n "$START_INTENSITY$START_FRAMES" ]]; then
-  STAGE=("collector.start_intensity=$START_INTENSITY" "collector.start_frames=$START_FRAMES"
-    "collector.total_frames=$FRAMES")
-  ckpt_name="checkpoint-$(printf '%012d' "$START_FRAMES")"
   buffer=checkpoint.save_buffer=true  # the resumed jobs carry the stage's buffer on; warm starts begin afresh
   [[ "$START_MODE" == warm ]] && buffer=checkpoint.save_buffer=false
   for s in ${SEEDS//,/ }; do  # the start stage, once per seed (a rerun keeps a finished one)
@@ -77,7 +73,7 @@ if [[ -n "$START_INTENSITY$START_FRAMES" ]]; then
     [[ -f "$start/policy.pt" ]] && continue
     mkdir -p "$SWEEP_DIR/start"
     echo "table1: start stage of seed $s at $START_INTENSITY m/s ($START_FRAMES frames)"
-    mapfile -t stage < <(FRAMES="" sweep_common)  # the stage's frames are START_FRAMES, given once below
+    mapfile -t stage < <(FRAMES="" train_common)  # the stage's frames are START_FRAMES, given once below
     stage=("seed=$s" "${stage[@]}" ${TRAIN_ARGS[@]+"${TRAIN_ARGS[@]}"} "current.intensity=$START_INTENSITY"
       "collector.total_frames=$START_FRAMES" "$buffer")
     if [[ "$LAUNCHER" == slurm ]]; then  # one job of its own on the cluster (START_MODE=warm only)
@@ -118,6 +114,9 @@ if [[ "$START_MODE" == warm ]]; then
     done
   fi
 elif [[ -n "$START_INTENSITY$START_FRAMES" ]]; then
+  STAGE=("collector.start_intensity=$START_INTENSITY" "collector.start_frames=$START_FRAMES"
+    "collector.total_frames=$FRAMES")
+  ckpt_name="checkpoint-$(printf '%012d' "$START_FRAMES")"
   for i in ${INTENSITIES//,/ }; do for s in ${SEEDS//,/ }; do  # each job resumes a copy at its intensity
     job="$SWEEP_DIR/train/i${i}_s$s"
     [[ -f "$job/policy.pt" ]] && continue

@@ -4,7 +4,7 @@ import json
 
 import torch
 
-from auv_torchrl.bench import main
+from auv_torchrl.bench.cli import main
 
 
 def test_bench_writes_the_table_and_json(tmp_path, capsys):

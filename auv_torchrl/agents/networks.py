@@ -4,9 +4,8 @@ current, position and pose vectors, then an MLP.
 `StackedAgentNet` keeps one parameter set per AUV (torchrl `MultiAgentConvNet` / `MultiAgentMLP`,
 share_params=False, centralized=False) and runs all AUVs as one stacked computation: by default
 `grouped_forward`, grouped convolutions and batched matmuls over those stacked parameters, which also runs the
-twin critics as one computation; `grouped=False` gives the torchrl modules' own vmapped forward. `LoopAgentNet`
-is the same function as a Python loop over per-agent torchrl `ConvNet` / `MLP` (reference and benchmark
-baseline).
+twin critics as one computation; `grouped=False` gives the torchrl modules' own vmapped forward. The same function as a Python
+loop over per-agent torchrl `ConvNet` / `MLP` is the benchmarks' reference (auv_torchrl.bench.reference).
 """
 
 from __future__ import annotations
@@ -16,9 +15,9 @@ import math
 
 import torch
 import torch.nn.functional as F
-from tensordict import TensorDict, TensorDictBase
+from tensordict import TensorDictBase
 from torch import nn
-from torchrl.modules import MLP, ConvNet, MultiAgentConvNet, MultiAgentMLP
+from torchrl.modules import MultiAgentConvNet, MultiAgentMLP
 
 N_ACTIONS = 6
 VECTOR_KEYS = ("current", "position", "pose")
@@ -244,51 +243,3 @@ def agents_channels_last(pixels: torch.Tensor) -> torch.Tensor:
     x = pixels.reshape(-1, *pixels.shape[-4:])
     x = x.permute(0, 3, 4, 1, 2).contiguous().permute(0, 3, 4, 1, 2)
     return x.view(*lead, *x.shape[1:])
-
-
-class LoopAgentNet(nn.Module):
-    """The same function as `StackedAgentNet`, computed agent by agent in a Python loop."""
-
-    def __init__(
-        self,
-        n_agents: int,
-        image_size: int,
-        out_features: int = N_ACTIONS,
-        cnn_channels=None,
-        mlp_cells=None,
-        position_scale: float = 0.02,
-        height_scale: float | None = None,
-    ):
-        super().__init__()
-        cnn_channels = tuple(cnn_channels or DEFAULT_CNN)
-        mlp_cells = tuple(mlp_cells or DEFAULT_MLP)
-        self.inputs = _Inputs(position_scale, height_scale)
-        feat = cnn_out_features(image_size, cnn_channels)
-        self.cnns = nn.ModuleList(
-            ConvNet(in_features=3, **_cnn_kwargs(cnn_channels)) for _ in range(n_agents)
-        )
-        self.mlps = nn.ModuleList(
-            MLP(
-                in_features=feat + 9,
-                out_features=out_features,
-                num_cells=list(mlp_cells),
-                activation_class=nn.ELU,
-            )
-            for _ in range(n_agents)
-        )
-
-    def forward(self, pixels, current, position, pose):
-        x, v = self.inputs(pixels, current, position, pose)
-        outs = [
-            mlp(torch.cat([cnn(x[..., i, :, :, :]), v[..., i, :]], -1))
-            for i, (cnn, mlp) in enumerate(zip(self.cnns, self.mlps, strict=True))
-        ]
-        return torch.stack(outs, -2)
-
-    @torch.no_grad()
-    def copy_from(self, stacked: StackedAgentNet) -> LoopAgentNet:
-        """Give agent i of this loop the parameters of agent i of `stacked`."""
-        for i, (cnn, mlp) in enumerate(zip(self.cnns, self.mlps, strict=True)):
-            TensorDict.from_module(cnn).data.copy_(stacked.cnn.params[i].data)
-            TensorDict.from_module(mlp).data.copy_(stacked.mlp.params[i].data)
-        return self

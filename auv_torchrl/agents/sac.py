@@ -12,7 +12,6 @@ clipping, which would couple the agents).
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass
 
 import torch
@@ -25,7 +24,6 @@ from torchrl.objectives import DiscreteSACLoss, SoftUpdate, ValueEstimators
 from auv_torchrl.agents.networks import (
     N_ACTIONS,
     VECTOR_KEYS,
-    LoopAgentNet,
     StackedAgentNet,
     grouped_forward,
     reuse_pixels,
@@ -59,9 +57,8 @@ class NetSpec:
     position_scale: float = 0.02
     height_scale: float | None = None  # None: position_scale (the vec_scale buffer travels in the state dict)
 
-    def make(self, stacked: bool = True, n_agents: int | None = None) -> nn.Module:
-        cls = StackedAgentNet if stacked else LoopAgentNet
-        return cls(
+    def make(self, n_agents: int | None = None) -> nn.Module:
+        return StackedAgentNet(
             n_agents or self.n_agents,
             self.image_size,
             N_ACTIONS,
@@ -269,95 +266,3 @@ class SACAgents(nn.Module):
             opt.step()
         self.target_updater.step()
         return {k: v.detach() for k, v in res.items()}
-
-
-class LoopSACAgents:
-    """Reference: one stock `DiscreteSACLoss` per agent over its own single-agent networks, in a loop."""
-
-    def __init__(
-        self,
-        spec: NetSpec,
-        *,
-        lr: float,
-        gamma: float,
-        tau: float,
-        alpha_init: float,
-        target_entropy: float | None,
-        min_alpha: float | None = 1e-4,
-        max_alpha: float | None = None,
-    ):
-        target_entropy = default_target_entropy() if target_entropy is None else float(target_entropy)
-        self.spec = spec
-        self.losses_, self.updaters, self.opts = [], [], []
-        for _ in range(spec.n_agents):
-            loss = make_loss(
-                make_actor(spec.make(stacked=False, n_agents=1)),
-                make_qvalue(spec.make(stacked=False, n_agents=1)),
-                n_agents=1,
-                per_agent_alpha=False,
-                gamma=gamma,
-                alpha_init=alpha_init,
-                target_entropy=target_entropy,
-                min_alpha=min_alpha,
-                max_alpha=max_alpha,
-            )
-            self.losses_.append(loss)
-            self.updaters.append(SoftUpdate(loss, tau=tau))
-            self.opts.append(
-                [
-                    torch.optim.Adam(loss.actor_network_params.parameters(), lr=lr),
-                    torch.optim.Adam(loss.qvalue_network_params.parameters(), lr=lr),
-                    torch.optim.Adam([loss.log_alpha], lr=lr),
-                ]
-            )
-
-    @torch.no_grad()
-    def copy_from(self, agents: SACAgents) -> LoopSACAgents:
-        """Agent i of the loop gets agent i's actor, critics, targets and temperature from `agents`."""
-        src = agents.loss
-        for i, loss in enumerate(self.losses_):
-            for name, agent_dim in (
-                ("actor_network_params", 0),
-                ("qvalue_network_params", 1),
-                ("target_qvalue_network_params", 1),
-            ):
-                theirs = getattr(src, name).flatten_keys()
-                for key, val in getattr(loss, name).flatten_keys().items():
-                    if "vec_scale" in key:
-                        continue
-                    val.copy_(theirs[_stacked_key(key)].select(agent_dim, i))
-            loss.log_alpha.copy_(src.log_alpha[i, 0])
-        return self
-
-    def losses(self, batch: TensorDictBase, i: int) -> dict[str, torch.Tensor]:
-        sub = agent_slice(batch, i)
-        out = self.losses_[i](sub)
-        mask = sub.get(ALIVE_KEY).reshape(out["loss_qvalue"].shape)
-        return {k: masked_agent_mean(out[k], mask)[0] for k in ("loss_actor", "loss_qvalue", "loss_alpha")}
-
-    def update(self, batch: TensorDictBase) -> None:
-        for i in range(self.spec.n_agents):
-            res = self.losses(batch, i)
-            total = res["loss_actor"] + res["loss_qvalue"] + res["loss_alpha"]
-            for opt in self.opts[i]:
-                opt.zero_grad(set_to_none=True)
-            total.backward()
-            for opt in self.opts[i]:
-                opt.step()
-            self.updaters[i].step()
-
-
-def _stacked_key(loop_key: str) -> str:
-    """'...cnns.0.<layer>.w' (single-agent loop net) -> '...cnn.params.<layer>.w' (stacked net)."""
-    return re.sub(r"(cnn|mlp)s\.0\.", r"\1.params.", loop_key)
-
-
-def agent_slice(batch: TensorDictBase, i: int) -> TensorDictBase:
-    """The batch restricted to agent i (agent dim kept, of size 1)."""
-    out = batch.clone(False)
-    for prefix in ((), ("next",)):
-        key = (*prefix, "agents")
-        if key in batch.keys(True):
-            agents = batch.get(key)
-            out.set(key, agents[..., i : i + 1])
-    return out

@@ -19,9 +19,9 @@ from dm_control.composer.observation import observable
 from dm_env import specs
 from numba import njit
 
+from auv_torchrl.sim.camera.render import CameraSet
 from auv_torchrl.sim.entities import AUV, MAX_PATCHES, PATCH_TILE, Pipeline, Seabed
 from auv_torchrl.sim.hydro import Hydrodynamics, apply_wrench
-from auv_torchrl.sim.render import CameraSet
 from auv_torchrl.sim.reward import RewardFn
 from auv_torchrl.sim.route import make_route
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import torch
-from tensordict import TensorDict, TensorDictBase
+from tensordict import TensorDictBase
 from torchrl.data import LazyMemmapStorage, TensorDictReplayBuffer
 from torchrl.data.replay_buffers.samplers import RandomSampler
 
@@ -123,40 +123,3 @@ def naive_bytes_per_transition(batch: TensorDictBase) -> float:
     """Bytes of one transition stored with both observation and next observation images."""
     row = batch.reshape(-1)[:1].select(*KEEP, NEXT_PIX)
     return float(sum(v.numel() * v.element_size() for v in row.values(True, True)))
-
-
-def fake_batch(t_len: int, n_agents: int = 3, size: int = 16, done_at=(), seed: int = 0) -> TensorDict:
-    """A stream shaped like the env's rollout ([T]) whose next obs are the following obs within an episode."""
-    g = torch.Generator().manual_seed(seed)
-    frames = torch.randint(0, 256, (t_len + 1, n_agents, 3, size, size), dtype=torch.uint8, generator=g)
-    vec = {k: torch.randn(t_len + 1, n_agents, 3, generator=g) for k in VEC}
-    done = torch.zeros(t_len, 1, dtype=torch.bool)
-    for d in done_at:
-        done[d] = True
-    obs = dict(pixels=frames[:-1], **{k: v[:-1] for k, v in vec.items()})
-    nxt = dict(pixels=frames[1:].clone(), **{k: v[1:] for k, v in vec.items()})
-    for d in done_at:  # after a reset the next row's obs is a fresh frame, not the terminal one
-        if d + 1 < t_len:
-            obs["pixels"][d + 1] = torch.randint(0, 256, frames.shape[1:], dtype=torch.uint8, generator=g)
-    act = torch.nn.functional.one_hot(torch.randint(6, (t_len, n_agents), generator=g), 6).bool()
-    ag_done = done[:, None, :].expand(t_len, n_agents, 1).clone()
-    agents = TensorDict(
-        observation=TensorDict(obs, [t_len, n_agents]),
-        action=act,
-        alive=torch.ones(t_len, n_agents, 1, dtype=torch.bool),
-        batch_size=[t_len, n_agents],
-    )
-    nagents = TensorDict(
-        observation=TensorDict(nxt, [t_len, n_agents]),
-        reward=torch.randn(t_len, n_agents, 1, generator=g),
-        done=ag_done,
-        terminated=ag_done.clone(),
-        truncated=torch.zeros_like(ag_done),
-        batch_size=[t_len, n_agents],
-    )
-    return TensorDict(
-        agents=agents,
-        next=TensorDict(agents=nagents, done=done, batch_size=[t_len]),
-        done=torch.zeros_like(done),
-        batch_size=[t_len],
-    )

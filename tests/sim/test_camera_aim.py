@@ -8,7 +8,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from auv_torchrl.sim.raycast import RaycastCamera  # noqa: E402
+from auv_torchrl.sim.camera.raycast import RaycastCamera  # noqa: E402
 
 
 def _pipe_columns(aim: bool, size: int = 32):

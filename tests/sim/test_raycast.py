@@ -8,9 +8,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from auv_torchrl.errors import ConfigError  # noqa: E402
-from auv_torchrl.sim.raycast import RaycastCamera  # noqa: E402
-from auv_torchrl.sim.raycast_bench import (  # noqa: E402
+from auv_torchrl.bench.camera import (  # noqa: E402
     bench_camera,
     demo_scene_xml,
     opengl_renderer,
@@ -18,7 +16,9 @@ from auv_torchrl.sim.raycast_bench import (  # noqa: E402
     random_poses,
     tune_opengl,
 )
-from auv_torchrl.sim.raycast_shading import geom_colours  # noqa: E402
+from auv_torchrl.errors import ConfigError  # noqa: E402
+from auv_torchrl.sim.camera.raycast import RaycastCamera  # noqa: E402
+from auv_torchrl.sim.camera.raycast_shading import geom_colours  # noqa: E402
 
 
 def _body(model, name):
@@ -320,7 +320,7 @@ def test_fog_matches_opengl_linear_fog(lit_scene):
 def test_task_raycast_images_look_like_the_task_opengl_images():
     """The task's ray-cast cameras (env.camera.water=fog) render what its OpenGL cameras render, to a few grey
     levels: same lights, the sand checker in phase with OpenGL's floor patches, the same fog."""
-    from auv_torchrl.sim.render import raycast_options
+    from auv_torchrl.sim.camera.render import raycast_options
 
     size = 32
     env, cfg = _task_env([f"env.camera.size={size}"])
@@ -364,7 +364,7 @@ def test_bench_camera_reports_both_backends():
 
 
 def test_flat_copy_only_on_the_mujoco_versions_it_was_tested_on():
-    from auv_torchrl.sim.raycast import flat_copy_works
+    from auv_torchrl.sim.camera.raycast import flat_copy_works
 
     assert flat_copy_works("3.2.0") and flat_copy_works("4.2.0") and flat_copy_works(mujoco.__version__)
     assert not flat_copy_works("4.3.0") and not flat_copy_works("4.10.1") and not flat_copy_works("5.0.0")
@@ -523,7 +523,7 @@ def test_real_task_pipe_mask_matches_opengl(size):
 
 
 def test_task_renders_pixels_with_the_raycast_backend():
-    from auv_torchrl.sim.render import raycast_options
+    from auv_torchrl.sim.camera.render import raycast_options
 
     env, cfg = _task_env(["env.camera.backend=raycast", "env.camera.size=32"])
     try:

@@ -207,7 +207,7 @@ def test_pipe_in_view_is_the_frustum_rule(make):
     here, so that it binds; along the track and turned away), then from random camera poses."""
     from scipy.spatial.transform import Rotation
 
-    from auv_torchrl.sim.render import _in_view
+    from auv_torchrl.sim.camera.render import _in_view
 
     env, cfg = make(["current=uniform", "current.intensity=0.3", "env.camera.view_range=3.5", *WIDE])
     env.reset()

@@ -3,7 +3,7 @@ cost per update and a cost per sample."""
 
 import pytest
 
-from auv_torchrl.training.bench import bench_sac_update
+from auv_torchrl.bench.training import bench_sac_update
 
 
 def test_sac_update_section_splits_fixed_and_per_sample_cost():

@@ -16,7 +16,7 @@ CODE = textwrap.dedent(
         from auv_torchrl.training.memory import retain_freed_memory
         assert retain_freed_memory()
     from auv_torchrl.agents.sac import NetSpec, SACAgents
-    from auv_torchrl.training.bench import HP, _fake_replay_batch
+    from auv_torchrl.bench.training import HP, _fake_replay_batch
     td = _fake_replay_batch(128, 32)
     agents = SACAgents(NetSpec(image_size=32), **HP)
     for _ in range(3):  # the heap grows to its peak over the first updates

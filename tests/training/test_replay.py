@@ -3,7 +3,8 @@
 import pytest
 import torch
 
-from auv_torchrl.training.replay import KEEP, NEXT_PIX, CompactReplay, fake_batch, naive_bytes_per_transition
+from auv_torchrl.bench.reference import fake_batch
+from auv_torchrl.training.replay import KEEP, NEXT_PIX, CompactReplay, naive_bytes_per_transition
 
 
 @pytest.fixture(scope="module")

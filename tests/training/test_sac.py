@@ -5,8 +5,9 @@ import math
 import pytest
 import torch
 
-from auv_torchrl.agents.networks import LoopAgentNet, StackedAgentNet, agents_channels_last
-from auv_torchrl.agents.sac import LoopSACAgents, NetSpec, SACAgents
+from auv_torchrl.agents.networks import StackedAgentNet, agents_channels_last
+from auv_torchrl.agents.sac import NetSpec, SACAgents
+from auv_torchrl.bench.reference import LoopAgentNet, LoopSACAgents
 
 HP = dict(lr=1e-3, gamma=0.98, tau=0.05, alpha_init=0.5, target_entropy=None)
 

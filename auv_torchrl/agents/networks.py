@@ -116,8 +116,7 @@ _pixel_scope: list = [None]  # {id: (uint8 tensor, float form)} inside `reuse_pi
 @contextlib.contextmanager
 def reuse_pixels():
     """Inside, each pixel tensor is converted to float once: an update converts each observation batch twice
-    (the actor and the critics; the actor and the target critics on the next observations), ~1.5 ms each at
-    batch 256. Scoped to one loss computation, whose batch does not change; outside, nothing is kept."""
+    (the actor and the critics; the actor and the target critics on the next observations). Scoped to one loss computation, whose batch does not change; outside, nothing is kept."""
     outer = _pixel_scope[0]
     _pixel_scope[0] = {} if outer is None else outer
     try:
@@ -194,9 +193,8 @@ class _FirstConv(torch.autograd.Function):
     """The first layer's grouped convolution, its weight gradient computed group by group.
 
     The pixels need no gradient, so the backward is the weights' alone. oneDNN runs the grouped one over 3 input
-    channels per group on its gemm path, 2-5x slower than a plain convolution's per group (AMD EPYC, batch 256,
-    2 threads: actor 21 vs 4.4 ms, critics 22 vs 12 ms; 1.11-1.19x on the update, docs/TRAINING.md). Same
-    gradient within float tolerance (tested against the vmapped modules)."""
+    channels per group on its slower gemm path; group by group it takes the plain convolution's (docs/TRAINING.md).
+    Same gradient within float tolerance (tested against the vmapped modules)."""
 
     @staticmethod
     def forward(x, weight, bias, groups):
@@ -236,7 +234,7 @@ def agents_channels_last(pixels: torch.Tensor) -> torch.Tensor:
 
     vmap runs the N agents' convolutions as one convolution with groups=N over N*C channels; laid out
     channels-last over those N*C channels, oneDNN takes its fast grouped path instead of the NCHW one
-    (measured: see docs/PERFORMANCE.md). Later layers inherit the layout from their inputs."""
+    (docs/PERFORMANCE.md). Later layers inherit the layout from their inputs."""
     if pixels.dim() < 4:
         return pixels
     lead = pixels.shape[:-4]

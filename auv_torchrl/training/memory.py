@@ -2,8 +2,8 @@
 
 glibc serves each allocation over its mmap threshold (128 KiB, rising to the largest block freed so far) with
 a fresh mmap, and trims the heap's free top once it exceeds twice that threshold. An update at batch 256 frees
-and re-allocates its ~1-13 MB activations, which come back as 8,500-27,000 page faults per update (20-58 ms of
-system time on the 2-core VM; loop / stacked update 1.51-1.59x before, 1.56-1.78x after, docs/TRAINING.md).
+and re-allocates its megabytes of activations, which would come back as thousands of page faults per update
+(docs/TRAINING.md).
 `retain_freed_memory` fixes both thresholds from inside the process, as the MALLOC_MMAP_THRESHOLD_ /
 MALLOC_TRIM_THRESHOLD_ environment variables would. The price is that the process keeps its peak heap, which the
 next update needs anyway.

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
 
+from auv_torchrl.errors import ConfigError
 from auv_torchrl.report.results import Inputs
 from auv_torchrl.report.table import Table, letter
 
@@ -46,6 +48,11 @@ def table_rows(tables: list[Table]) -> tuple[list[str], list[list]]:
 
 def log_report(out: Path, tables: list[Table], inputs: Inputs, mode: str = "offline") -> str:
     """Create one `report` run in the sweep group; returns its run dir."""
+    if importlib.util.find_spec("wandb") is None:
+        raise ConfigError(
+            'logging the report to wandb needs the wandb package: pip install "auv-torchrl[wandb]"'
+            " (or --wandb-mode disabled)"
+        )
     import wandb
 
     project, group = sweep_group(inputs)

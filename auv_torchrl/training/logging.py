@@ -3,13 +3,27 @@ for this job only and restored at the end, so one multirun job's mode never leak
 
 from __future__ import annotations
 
+import importlib.util
 import os
 from pathlib import Path
 
 from omegaconf import DictConfig
 from torchrl.record.loggers import get_logger
 
+from auv_torchrl.errors import ConfigError
+
 _UNSET = object()
+EXTRAS = {"wandb": "wandb", "tensorboard": "tensorboard"}  # logger.backend -> the module its extra installs
+
+
+def require_backend(backend: str) -> None:
+    """ConfigError naming the extra to install when logger.backend's package is missing (csv needs none)."""
+    module = EXTRAS.get(backend)
+    if module is not None and importlib.util.find_spec(module) is None:
+        raise ConfigError(
+            f"logger={backend} needs the {module} package, which the core install leaves out: "
+            f'pip install "auv-torchrl[{backend}]" (or logger=csv)'
+        )
 
 
 def _sweep_group() -> str | None:
@@ -28,6 +42,7 @@ def _sweep_group() -> str | None:
 def make_logger(cfg: DictConfig, run_dir: Path, cfg_container: dict, state: dict | None = None):
     """(logger, saved WANDB_MODE) for this job; `state` is a checkpointed logger state (resume)."""
     lc = cfg.logger
+    require_backend(lc.backend)
     saved = os.environ.get("WANDB_MODE", _UNSET)
     kwargs = {}
     if lc.backend == "wandb":

@@ -8,10 +8,10 @@ export PYOPENGL_PLATFORM ?= egl
 
 .PHONY: install test test-all lint train sweep report bench clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py
 	@test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e ".[dev]"
+	$(BIN)/pip install --quiet -e ".[dev,all]"  # all: the wandb, tensorboard, slurm and ray extras
 	@touch $(STAMP)
 
 install: $(STAMP)

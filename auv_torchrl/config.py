@@ -7,6 +7,7 @@ start-up. Each package owns the schema of its groups; this module only assembles
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +25,8 @@ from auv_torchrl.training.config import (
     ModelConfig,
 )
 
-CONF_DIR = Path(__file__).resolve().parent.parent / "conf"
+# the repo's conf/, packaged as auv_torchrl.conf (pyproject.toml), so a wheel composes from inside itself
+CONF_DIR = Path(files("auv_torchrl.conf"))
 
 
 @dataclass

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
@@ -10,7 +11,7 @@ import numpy as np
 from auv_torchrl.errors import ConfigError
 from auv_torchrl.ocean.field import Box, CurrentField, SumCurrent, TidalCurrent, UniformCurrent, ZeroCurrent
 
-DEFAULT_ROMS_FILE = Path(__file__).resolve().parent / "data" / "synthetic_scs.nc"
+DEFAULT_ROMS_FILE = Path(files("auv_torchrl.ocean").joinpath("data", "synthetic_scs.nc"))
 KINDS = ("roms", "uniform", "tidal", "sum", "none")
 
 

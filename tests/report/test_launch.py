@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 from pathlib import Path
 
@@ -40,6 +41,9 @@ def test_slurm_config_is_documented_yaml_for_submitit():
     for key in ("partition", "timeout_min", "cpus_per_task", "gpus_per_node", "mem_gb", "array_parallelism"):
         assert key in data
     assert 'pip install -e ".[slurm]"' in text
+    if importlib.util.find_spec("hydra_plugins.hydra_submitit_launcher") is not None:  # the slurm extra
+        assert _compose(["hydra/launcher=slurm"]).hydra.launcher._target_.endswith("SlurmLauncher")
+        return
     # without the optional plugin, choosing it names the missing submitit config (no silent fallback)
     with pytest.raises(MissingConfigException, match="submitit_slurm"):
         _compose(["hydra/launcher=slurm"])

@@ -12,6 +12,7 @@ defaults:
   - logger: csv
   - checkpoint: default
   - _self_
+  - override hydra/help: train
 
 seed: 0
 

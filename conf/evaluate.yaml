@@ -6,6 +6,7 @@ defaults:
   - current: roms
   - eval: default
   - _self_
+  - override hydra/help: eval
 
 seed: 0
 policy: los        # random | los | checkpoint

@@ -1,12 +1,15 @@
-"""Hydra ConfigStore schemas: YAML under conf/ holds defaults, these dataclasses hold names and types.
+"""Hydra ConfigStore schemas: these dataclasses name and type every key, YAML under conf/ holds every value.
 
-Every group's YAML starts with `defaults: [base_<group>, _self_]`, so a typo or a wrong type is named at
-start-up. Each package owns the schema of its groups; this module only assembles and registers them.
+Every field is MISSING here, so a value has one source: its group's YAML (conf/<group>/<option>.yaml), or
+conf/config.yaml and conf/evaluate.yaml for the top-level keys. Every group's YAML starts with
+`defaults: [base_<group>, _self_]`, so a typo or a wrong type is named at start-up. The env and current schemas
+live beside their code (auv_torchrl.sim.config, auv_torchrl.ocean.config); the training groups' schemas are
+here, so that composing a config imports nothing from auv_torchrl.training.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib.resources import files
 from pathlib import Path
 from typing import Any
@@ -16,34 +19,94 @@ from omegaconf import MISSING
 
 from auv_torchrl.ocean.config import CurrentConfig
 from auv_torchrl.sim.config import EnvConfig
-from auv_torchrl.training.config import (
-    AlgoConfig,
-    BufferConfig,
-    CheckpointConfig,
-    CollectorConfig,
-    LoggerConfig,
-    ModelConfig,
-)
 
 # the repo's conf/, packaged as auv_torchrl.conf (pyproject.toml), so a wheel composes from inside itself
 CONF_DIR = Path(files("auv_torchrl.conf"))
 
 
 @dataclass
+class AlgoConfig:
+    name: str = MISSING
+    lr: float = MISSING
+    batch_size: int = MISSING
+    gamma: float = MISSING
+    tau: float = MISSING
+    alpha_init: float = MISSING
+    target_entropy: float | None = MISSING  # None: 0.6 * ln 6 = 1.08 nats, a working value for 6 moves
+    min_alpha: float = MISSING  # temperature floor (the paper's target entropy -6 drives alpha here)
+    max_alpha: float | None = MISSING  # None: no ceiling
+    updates_per_batch: int = MISSING  # gradient steps per collected batch (all agents in one stacked step)
+    init_random_frames: int = MISSING  # uniform-random moves before the first update
+    front_bias: float = MISSING  # added to the initial `front` logit of every actor (docs/TRAINING.md)
+    critic_warmup_updates: int = MISSING  # the run's first N updates train the critics only (warm starts)
+
+
+@dataclass
+class ModelConfig:
+    cnn_channels: list[int] | None = MISSING  # None: [8, 16, 32] (5x5, 3x3, 3x3, stride 2)
+    mlp_cells: list[int] | None = MISSING  # None: [128, 128]
+    position_scale: float = MISSING  # position x, y metres -> O(1) network inputs
+    height_scale: float | None = MISSING  # position z; None: position_scale
+
+
+@dataclass
+class CollectorConfig:
+    total_frames: int = MISSING  # env steps (each moves all AUVs)
+    frames_per_batch: int = MISSING  # env steps per collected batch, over all workers
+    # sync: 1 -> Collector, >= 2 -> MultiSyncCollector; not sync: MultiAsyncCollector
+    num_workers: int = MISSING
+    # false: workers keep stepping while the learner updates (MultiAsyncCollector; each batch comes from one
+    # worker, its policy up to a batch or two behind the learner's); true: workers wait during the updates
+    sync: bool = MISSING
+    torch_threads: int = MISSING  # intra-op threads of the learner process
+    # a curriculum in one run: the first start_frames frames are collected at current.intensity=start_intensity
+    # (fixed, no intensity_range), the rest at current.*; evaluation always uses current.*
+    start_intensity: float | None = MISSING
+    start_frames: int = MISSING
+    # the chance that a training episode's current has v (north) negated (current.flip_v_prob in the workers
+    # only): each outer AUV then also trains on the side the current comes from; evaluation never flips
+    flip_current_v: float = MISSING
+
+
+@dataclass
+class BufferConfig:
+    size: int = MISSING  # transitions
+    prefetch: int = MISSING
+    compact: bool = MISSING  # store each image once (see auv_torchrl/training/replay.py)
+    scratch_dir: str | None = MISSING  # None: <run dir>/replay
+
+
+@dataclass
+class LoggerConfig:
+    backend: str = MISSING  # csv | wandb | tensorboard
+    project: str = MISSING
+    group: str | None = MISSING  # None: the sweep (multirun) directory name, if any
+    mode: str = MISSING  # wandb mode, set per job and restored afterwards
+    log_every_frames: int = MISSING
+
+
+@dataclass
+class CheckpointConfig:
+    every_frames: int = MISSING
+    keep: int = MISSING
+    save_buffer: bool = MISSING
+
+
+@dataclass
 class EvalConfig:
-    episodes: int = 150
-    every_frames: int = 20_000
-    output: str | None = None
-    seed_offset: int = 1_000_000  # eval seeds/routes never overlap training ones
-    video: bool = False
+    episodes: int = MISSING
+    every_frames: int = MISSING
+    output: str | None = MISSING
+    seed_offset: int = MISSING  # eval seeds/routes never overlap training ones
+    video: bool = MISSING
 
 
 @dataclass
 class TrainConfig:
-    seed: int = 0
-    device: str = "cpu"
-    resume: str | None = None
-    init_from: str | None = None  # a fresh run starts from this run's agents (warm start, curriculum)
+    seed: int = MISSING
+    device: str = MISSING
+    resume: str | None = MISSING
+    init_from: str | None = MISSING  # a fresh run starts from this run's agents (warm start, curriculum)
     env: EnvConfig = MISSING
     current: CurrentConfig = MISSING
     algo: AlgoConfig = MISSING
@@ -57,14 +120,14 @@ class TrainConfig:
 
 @dataclass
 class EvaluateConfig:
-    seed: int = 0
-    policy: str = "los"  # random | los | checkpoint
-    checkpoint: str | None = None
-    label: str | None = None  # auv-report's row group for this result; None: from the policy and its run
+    seed: int = MISSING
+    policy: str = MISSING  # random | los | checkpoint
+    checkpoint: str | None = MISSING
+    label: str | None = MISSING  # auv-report's row group for this result; None: from the policy and its run
     env: EnvConfig = MISSING
     current: CurrentConfig = MISSING
-    eval: EvalConfig = field(default_factory=EvalConfig)
-    extra: dict[str, Any] = field(default_factory=dict)
+    eval: EvalConfig = MISSING
+    extra: dict[str, Any] = MISSING
 
 
 _GROUPS = {

@@ -15,6 +15,9 @@ defaults:
   - override hydra/help: train
 
 seed: 0
+device: cpu
+resume: null     # a run dir: continue it from its last checkpoint
+init_from: null  # a run dir: a fresh run starting from its agents (warm start, curriculum)
 
 # 32x32 cameras for training: 4x fewer pixels per CNN pass than the env default 64 (docs/TRAINING.md);
 # evaluate the policy with the same env.camera.size (policy.pt records it and load_policy checks it)

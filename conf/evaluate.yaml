@@ -12,3 +12,4 @@ seed: 0
 policy: los        # random | los | checkpoint
 checkpoint: null   # policy=checkpoint: a policy.pt or a training run dir
 label: null        # auv-report's row group for this result (null: sac, sac-robust, sac-curriculum, los, ...)
+extra: {}

@@ -14,7 +14,6 @@ from tensordict.nn import TensorDictModuleBase
 
 from auv_torchrl.envs import unwrap_env
 from auv_torchrl.errors import ConfigError
-from auv_torchrl.sim.config import EnvConfig
 
 N_ACTIONS = 6
 ACTION_KEY = ("agents", "action")
@@ -105,11 +104,15 @@ class LOSPolicy(TensorDictModuleBase):
             POSITION_KEY,
         ]
         self.out_keys = [ACTION_KEY]
-        # vehicle values not given: the sim's defaults (sim.config.EnvConfig), not a copy of them
+        # vehicle values not given: the sim's defaults (conf/env/default.yaml), not a copy of them
         given = {"cruise_speed": cruise_speed, "sway_speed": sway_speed, "heave_speed": heave_speed,
                  "control_dt": control_dt, "linear_damping": linear_damping,
                  "quadratic_damping": quadratic_damping}  # fmt: skip
-        v = _vehicle_params(EnvConfig())
+        v = {}
+        if any(x is None for x in given.values()):
+            from auv_torchrl.config import compose
+
+            v = _vehicle_params(compose(config_name="evaluate").env)
         v.update({k: x for k, x in given.items() if x is not None})
         self.speeds = np.array([v["cruise_speed"], v["sway_speed"], v["heave_speed"]], dtype=float)
         self.lin = np.asarray(v["linear_damping"], dtype=float)

@@ -13,6 +13,7 @@ tau: 0.01
 alpha_init: 0.05
 target_entropy: null  # 0.6 * ln 6 = 1.08 nats
 min_alpha: 1.0e-4
+max_alpha: null  # no ceiling
 updates_per_batch: 16  # 8 gave 248 updates in 8 000 frames; 16 doubles them for ~1/3 fewer frames/s
 init_random_frames: 1000
 front_bias: 0.0  # > 0: initial actors favour `front` (1.5: ~47% vs 17% uniform); docs/TRAINING.md

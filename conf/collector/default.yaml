@@ -6,6 +6,8 @@ defaults:
 total_frames: 140000
 frames_per_batch: 200
 num_workers: 2
+sync: true  # workers wait while the learner updates (false: MultiAsyncCollector)
+torch_threads: 1  # intra-op threads of the learner process
 # a curriculum in one run: collect the first start_frames frames at this current.intensity (null: no start stage)
 start_intensity: null
 start_frames: 0

@@ -1,5 +1,6 @@
+# Still water. The other keys are roms.yaml's (unused by kind=none).
 defaults:
-  - base_current
+  - roms
   - _self_
 
 kind: none

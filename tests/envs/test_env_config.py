@@ -33,3 +33,20 @@ def test_bad_config_is_named(override, word, monkeypatch):
     monkeypatch.setattr(task.PipelineTask, "__init__", boom)
     with pytest.raises(ConfigError, match=word.replace(".", r"\.")):
         make_env(override)
+
+
+def test_env_config_needs_every_key():
+    """as_env_config takes a complete env config (what compose gives); a missing key is named, not defaulted."""
+    from omegaconf import OmegaConf
+
+    from auv_torchrl.config import compose
+    from auv_torchrl.sim.config import EnvConfig, as_env_config
+
+    env = OmegaConf.to_container(compose().env)
+    assert as_env_config(env) == OmegaConf.to_object(compose().env)
+    assert isinstance(as_env_config(env), EnvConfig)
+    del env["camera"]["water"], env["max_steps"]
+    with pytest.raises(ConfigError, match=r"env\.camera\.water, env\.max_steps"):
+        as_env_config(env)
+    with pytest.raises(ConfigError, match="sise"):
+        as_env_config({**env, "camera": {"sise": 3}})

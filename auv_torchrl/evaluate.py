@@ -4,7 +4,8 @@
     python -m auv_torchrl.evaluate policy=checkpoint checkpoint=runs/x/ckpt
 
 Episode k runs on env seed `seed + eval.seed_offset + k` (routes and currents drawn from it), so evaluation
-never replays a training episode. Bad settings print one message and exit 2, writing nothing.
+never replays a training episode. A progress bar over the episodes goes to stderr on a terminal (TQDM_DISABLE=1:
+none). Bad settings print one message and exit 2, writing nothing.
 """
 
 from __future__ import annotations
@@ -133,7 +134,7 @@ def run(cfg: DictConfig, run_dir: str | None = None, explicit: list[str] | None 
         policy = build_policy(cfg, env, seed)
         start = time.perf_counter()
         frames = [] if cfg.eval.video else None
-        stats = evaluate_policy(env, policy, int(cfg.eval.episodes), seed, frames=frames)
+        stats = evaluate_policy(env, policy, int(cfg.eval.episodes), seed, frames=frames, progress=True)
         wall = time.perf_counter() - start
     finally:
         env.close()

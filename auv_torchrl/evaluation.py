@@ -1,53 +1,110 @@
-"""Rollout metrics for any policy on the TorchRL env, and the eval JSON writer (no Hydra needed here).
+"""One evaluation path: play an episode, turn its trajectory into a record, reduce records to the eval dict.
 
-`evaluate_policy(env, policy, episodes, seed)` is what `auv-eval` and the training-time `Evaluator` call.
-Episode k is played after `env.set_seed(seed + k)`; callers pass `seed = cfg.seed + cfg.eval.seed_offset`
-so evaluation routes and currents never coincide with training ones (docs/BASELINES.md).
+`play_episode` plays one episode through `env.rollout` after `env.set_seed(seed)`; `episode_record` turns any
+one-episode trajectory [T] (that rollout, or one trajectory of the training-time torchrl Evaluator) into its
+per-agent record; `summarize` reduces records to the per-agent metrics and end reasons of the eval JSON
+(docs/ARCHITECTURE.md). auv-eval, the training-time evaluator and checkpoint selection (which reads auv-eval's
+JSON) all go through these. `evaluate_policy(env, policy, episodes, seed)` plays episode k after
+`env.set_seed(seed + k)`; callers pass `seed = cfg.seed + cfg.eval.seed_offset` so evaluation routes and
+currents never coincide with training ones (docs/BASELINES.md).
 """
 
 from __future__ import annotations
 
 import json
-import math
 import os
+import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
 import torch
 from tensordict import TensorDictBase
-from torchrl.envs.utils import step_mdp
 
 from auv_torchrl.errors import ConfigError
-from auv_torchrl.eval_schema import END_REASONS, PER_AGENT_KEYS, TOP_KEYS
+from auv_torchrl.eval_schema import END_REASONS, PER_AGENT_KEYS, TOP_KEYS, wilson_interval
 
-Z95 = 1.959963984540054  # two-sided 95% normal quantile
-
-
-def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion; (0, 1) when n == 0."""
-    if n <= 0:
-        return 0.0, 1.0
-    if not 0 <= successes <= n:
-        raise ValueError(f"successes={successes} outside [0, n={n}]")
-    p = successes / n
-    z2 = z * z
-    denom = 1.0 + z2 / n
-    centre = (p + z2 / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / denom
-    lo = 0.0 if successes == 0 else max(0.0, centre - half)
-    hi = 1.0 if successes == n else min(1.0, centre + half)
-    return lo, hi
+# A bound for env.rollout only: the env's own time limit (env.max_steps) ends every episode before it.
+MAX_EPISODE_STEPS = 10_000
+INFO = ("next", "agents", "info")
+POSITION = ("agents", "observation", "position")
+PIXELS = ("agents", "observation", "pixels")
 
 
-def _reset_policy(policy) -> None:
+def play_episode(env, policy, seed: int) -> TensorDictBase:
+    """One whole episode after env.set_seed(seed): the trajectory [T] of env.rollout (env left at its end)."""
+    env.set_seed(int(seed))
     reset = getattr(policy, "reset", None)
     if callable(reset):
         reset()
+    with torch.no_grad():
+        return env.rollout(MAX_EPISODE_STEPS, policy, break_when_any_done=True, auto_reset=True)
 
 
-def _np(td: TensorDictBase, key) -> np.ndarray:
-    return td.get(key).detach().cpu().numpy().reshape(-1)
+def episode_record(traj: TensorDictBase) -> dict:
+    """One episode's trajectory [T] -> per-agent numpy arrays over the steps each agent was running.
+
+    "success", "collision", "lost", "timeout": how it ended (at most one each); "steps"; the sums
+    "abs_vertical", "abs_lateral", "in_view".
+    """
+    alive = traj.get(("agents", "alive")).reshape(traj.shape[0], -1).cpu().numpy().astype(bool)
+
+    def per_step(key) -> np.ndarray:
+        return traj.get(key).reshape(alive.shape).to(torch.float64).cpu().numpy()
+
+    def ended(key) -> np.ndarray:
+        return (alive & per_step(key).astype(bool)).any(0)
+
+    def total(values) -> np.ndarray:
+        return np.where(alive, values, 0.0).sum(0)
+
+    return {
+        "success": ended((*INFO, "success")),
+        "collision": ended((*INFO, "collision")),
+        "lost": ended((*INFO, "lost")),
+        "timeout": ended(("next", "agents", "truncated")),
+        "steps": alive.sum(0).astype(int),
+        "abs_vertical": total(np.abs(per_step((*INFO, "vertical_error")))),
+        "abs_lateral": total(np.abs(per_step((*INFO, "lateral_error")))),
+        "in_view": total(per_step((*INFO, "pipe_in_view"))),
+    }
+
+
+def _per_agent(records: list[dict], i: int) -> dict:
+    n_ep = len(records)
+    succ = int(sum(bool(e["success"][i]) for e in records))
+    steps = sum(int(e["steps"][i]) for e in records)
+    lo, hi = wilson_interval(succ, n_ep)
+    sums = {k: float(sum(e[k][i] for e in records)) for k in ("abs_vertical", "abs_lateral", "in_view")}
+    per_step = {k: (v / steps if steps else 0.0) for k, v in sums.items()}
+    return {
+        "success_rate": succ / n_ep,
+        "ci95": [round(lo, 4), round(hi, 4)],
+        "collisions": int(sum(bool(e["collision"][i]) for e in records)),
+        "mean_vertical_error": round(per_step["abs_vertical"], 4),
+        "mean_lateral_error": round(per_step["abs_lateral"], 4),
+        "pipe_in_view": round(per_step["in_view"], 4),
+        "mean_steps": round(steps / n_ep, 2),
+    }
+
+
+def _end_reasons(records: list[dict], i: int) -> dict:
+    """How many episodes agent i ended in each way; "running": cut off before it was done."""
+    row = {k: int(sum(bool(e[k][i]) for e in records)) for k in END_REASONS}
+    row["running"] = len(records) - sum(row.values())
+    return row
+
+
+def summarize(records: list[dict]) -> dict:
+    """Episode records -> "episodes", "per_agent" (docs/BASELINES.md), "mean_success_rate", "end_reasons"."""
+    n = len(records[0]["success"])
+    per_agent = [_per_agent(records, i) for i in range(n)]
+    return {
+        "episodes": len(records),
+        "per_agent": per_agent,
+        "mean_success_rate": round(float(np.mean([a["success_rate"] for a in per_agent])), 4),
+        "end_reasons": [_end_reasons(records, i) for i in range(n)],
+    }
 
 
 def _route_of(env) -> list | None:
@@ -68,105 +125,30 @@ def _route_of(env) -> list | None:
     return pts[keep, :3].round(3).tolist()
 
 
-def _tile(td: TensorDictBase) -> np.ndarray:
-    """The AUVs' camera images side by side, [H, N*W, 3] uint8."""
-    pix = td.get(("agents", "observation", "pixels")).detach().cpu().numpy()  # [N, 3, H, W]
-    return np.concatenate(list(pix.transpose(0, 2, 3, 1)), axis=1)
+def episode_example(traj: TensorDictBase, env) -> dict:
+    """The route (from `env`, still in this episode) and each AUV's track: the start as observed, then its
+    position after every step to the mm."""
+    start = traj.get(POSITION)[0].cpu().numpy()  # [N, 3]
+    after = traj.get(("next", *POSITION)).cpu().numpy().round(3)  # [T, N, 3]
+    tracks = [[start[i].tolist(), *after[:, i].tolist()] for i in range(start.shape[0])]
+    return {"route": _route_of(env), "agents": tracks}
 
 
-def run_episode(
-    env, policy, seed: int, record: bool = False, max_steps: int | None = None, frames: list | None = None
-) -> dict:
-    """Play one episode after env.set_seed(seed); per-agent sums over the steps each agent was running.
-
-    record: also return the route and AUV tracks ("example"); frames: a list the camera tiles go to.
-    """
-    env.set_seed(int(seed))
-    _reset_policy(policy)
-    td = env.reset()
-    n = td.get(("agents", "alive")).shape[-2]
-    stats = {
-        "success": np.zeros(n, bool),
-        "collision": np.zeros(n, bool),
-        "lost": np.zeros(n, bool),
-        "timeout": np.zeros(n, bool),
-        "steps": np.zeros(n, int),
-        "abs_vertical": np.zeros(n),
-        "abs_lateral": np.zeros(n),
-        "in_view": np.zeros(n),
-    }
-    route = _route_of(env) if record else None
-    tracks = (
-        [[p] for p in _np(td, ("agents", "observation", "position")).reshape(n, 3).tolist()]
-        if record
-        else None
-    )
-    if frames is not None:
-        frames.append(_tile(td))
-    limit = max_steps if max_steps is not None else 10_000
-    with torch.no_grad():
-        for _ in range(limit):
-            td = policy(td)
-            td = env.step(td)
-            nxt = td.get("next")
-            alive = _np(td, ("agents", "alive")).astype(bool)
-            info = ("agents", "info")
-            stats["steps"] += alive
-            stats["abs_vertical"] += np.where(alive, np.abs(_np(nxt, (*info, "vertical_error"))), 0.0)
-            stats["abs_lateral"] += np.where(alive, np.abs(_np(nxt, (*info, "lateral_error"))), 0.0)
-            stats["in_view"] += np.where(alive, _np(nxt, (*info, "pipe_in_view")).astype(float), 0.0)
-            for flag in ("success", "collision", "lost"):
-                stats[flag] |= alive & _np(nxt, (*info, flag)).astype(bool)
-            stats["timeout"] |= alive & _np(nxt, ("agents", "truncated")).astype(bool)
-            if record:
-                pos = _np(nxt, ("agents", "observation", "position")).reshape(n, 3)
-                for i in range(n):
-                    tracks[i].append(pos[i].round(3).tolist())
-            if frames is not None:
-                frames.append(_tile(nxt))
-            if bool(nxt.get("done").any()):
-                break
-            td = step_mdp(td)
-    if record:
-        stats["example"] = {"route": route, "agents": tracks}
-    return stats
+def camera_tiles(traj: TensorDictBase, zoom: int = 1) -> np.ndarray:
+    """What the AUVs' cameras showed at each step, side by side: [T, zoom*H, zoom*N*W, 3] uint8."""
+    pix = traj.get(PIXELS).cpu().numpy()  # [T, N, 3, H, W]
+    t, n, c, h, w = pix.shape
+    tiles = pix.transpose(0, 3, 1, 4, 2).reshape(t, h, n * w, c)
+    return tiles.repeat(zoom, axis=1).repeat(zoom, axis=2) if zoom > 1 else tiles
 
 
-def summarize(episodes: list[dict]) -> list[dict]:
-    """Per-agent metrics over played episodes (see docs/BASELINES.md for the definitions)."""
-    n_ep = len(episodes)
-    n = len(episodes[0]["success"])
-    out = []
-    for i in range(n):
-        succ = int(sum(bool(e["success"][i]) for e in episodes))
-        steps = sum(int(e["steps"][i]) for e in episodes)
-        lo, hi = wilson_interval(succ, n_ep)
-        sums = {k: float(sum(e[k][i] for e in episodes)) for k in ("abs_vertical", "abs_lateral", "in_view")}
-        per_step = {k: (v / steps if steps else 0.0) for k, v in sums.items()}
-        out.append(
-            {
-                "success_rate": succ / n_ep,
-                "ci95": [round(lo, 4), round(hi, 4)],
-                "collisions": int(sum(bool(e["collision"][i]) for e in episodes)),
-                "mean_vertical_error": round(per_step["abs_vertical"], 4),
-                "mean_lateral_error": round(per_step["abs_lateral"], 4),
-                "pipe_in_view": round(per_step["in_view"], 4),
-                "mean_steps": round(steps / n_ep, 2),
-            }
-        )
-    return out
+def progress_bar(episodes: int):
+    """Episode indices with a tqdm bar on stderr. TQDM_DISABLE (read by tqdm itself) decides when set;
+    otherwise the bar shows on a terminal only."""
+    from tqdm import tqdm
 
-
-def end_reasons(episodes: list[dict]) -> list[dict]:
-    """Per agent, how many episodes ended in success, collision, lost track and time-out; "running" counts
-    episodes cut off by run_episode's max_steps before the agent was done (0 in auv-eval)."""
-    n_ep, n = len(episodes), len(episodes[0]["success"])
-    out = []
-    for i in range(n):
-        row = {k: int(sum(bool(e.get(k, np.zeros(n, bool))[i]) for e in episodes)) for k in END_REASONS}
-        row["running"] = n_ep - sum(row.values())
-        out.append(row)
-    return out
+    quiet = {} if "TQDM_DISABLE" in os.environ else {"disable": None}
+    return tqdm(range(episodes), desc="auv-eval", unit="episode", file=sys.stderr, **quiet)
 
 
 def evaluate_policy(
@@ -175,37 +157,30 @@ def evaluate_policy(
     episodes: int,
     seed: int,
     record_example: bool = True,
-    progress=None,
     frames: list | None = None,
+    progress: bool = False,
 ) -> dict:
     """Play `episodes` episodes (episode k after env.set_seed(seed + k)) and return the eval dict.
 
-    The dict holds "episodes", "seed", "per_agent", "mean_success_rate", "end_reasons" (per agent: episodes
-    ended by success / collision / lost / timeout) and, with record_example, "episode_example" (episode 0's
-    route and AUV tracks). auv-eval adds "policy" and "intensity".
-    `frames`, if a list, receives episode 0's camera images (one [H, N*W, 3] tile per step).
+    The dict holds "episodes", "seed", "per_agent", "mean_success_rate", "end_reasons" and, with
+    record_example, "episode_example" (episode 0's route and AUV tracks). auv-eval adds "policy" and
+    "intensity". `frames`, if a list, receives episode 0's camera tiles (one [H, N*W, 3] image per step);
+    `progress`: a tqdm bar over the episodes.
     """
     if int(episodes) < 1:
         raise ConfigError(f"eval.episodes must be >= 1, got {episodes}")
-    played = []
-    for k in range(int(episodes)):
-        played.append(
-            run_episode(
-                env, policy, seed + k, record=record_example and k == 0, frames=frames if k == 0 else None
-            )
-        )
-        if progress is not None:
-            progress(k + 1)
-    per_agent = summarize(played)
-    result = {
-        "episodes": int(episodes),
-        "seed": int(seed),
-        "per_agent": per_agent,
-        "mean_success_rate": round(float(np.mean([a["success_rate"] for a in per_agent])), 4),
-        "end_reasons": end_reasons(played),
-    }
+    records, example = [], None
+    for k in progress_bar(int(episodes)) if progress else range(int(episodes)):
+        traj = play_episode(env, policy, seed + k)
+        records.append(episode_record(traj))
+        if k == 0 and record_example:
+            example = episode_example(traj, env)
+        if k == 0 and frames is not None:
+            frames.extend(camera_tiles(traj))
+    result = summarize(records)
+    result = {"episodes": result.pop("episodes"), "seed": int(seed), **result}
     if record_example:
-        result["episode_example"] = played[0]["example"]
+        result["episode_example"] = example
     return result
 
 

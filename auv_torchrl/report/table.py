@@ -5,9 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from scipy.stats import binomtest
-
 from auv_torchrl.errors import ReportError
+from auv_torchrl.eval_schema import wilson_interval as wilson  # the one Wilson interval (scipy's)
 from auv_torchrl.report.results import EvalResult
 
 INTENSITIES = (0.25, 0.5, 0.75, 1.0)
@@ -19,12 +18,6 @@ LETTER = {
     1.0: (89.0, 85.0, 86.0, 86.67),
 }
 LABEL_ORDER = ("sac", "sac-per-auv", "sac-curriculum", "sac-robust", "los", "random")
-
-
-def wilson(k: int, n: int) -> tuple[float, float]:
-    """Wilson score 95% interval of k successes in n trials (no continuity correction)."""
-    ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
-    return float(ci.low), float(ci.high)
 
 
 @dataclass

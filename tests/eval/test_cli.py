@@ -20,8 +20,8 @@ TINY = ["env.camera.size=16", "env.max_steps=40", "env.pipeline.length=30", "cur
 AUV_EVAL = Path(sys.executable).parent / "auv-eval"  # the console script of the editable install
 
 
-def _auv_eval(args, cwd, script=False):
-    env = {**os.environ, "MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "egl"}
+def _auv_eval(args, cwd, script=False, env=None):
+    env = {**os.environ, "MUJOCO_GL": "egl", "PYOPENGL_PLATFORM": "egl", **(env or {})}
     cmd = [str(AUV_EVAL)] if script else [sys.executable, "-m", "auv_torchrl.evaluate"]
     return subprocess.run([*cmd, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
 
@@ -82,8 +82,10 @@ def test_auv_eval_end_to_end_writes_contract_json(tmp_path):
         ],
         tmp_path,
         script=True,
+        env={"TQDM_DISABLE": "0"},  # the progress bar even though stderr is no terminal here
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "auv-eval: 100%" in proc.stderr and "2/2" in proc.stderr and "auv-eval: " not in proc.stdout
     result = json.loads(out.read_text())
     check_result(result)
     assert result["policy"] == "los" and result["episodes"] == 2 and result["intensity"] == 0.25

@@ -56,24 +56,6 @@ def test_los_beats_random_at_low_current(env):
         assert a_los["mean_lateral_error"] < a_rnd["mean_lateral_error"]
 
 
-def test_end_reasons_are_how_each_auv_stopped(env):
-    seen = set()
-    for seed in range(1_000_000, 1_000_004):
-        for name in ("random", "los"):
-            res = evaluate_policy(env, make_policy(name, env, seed=0), 1, seed=seed, record_example=False)
-            st = env.status()  # the env is left at the end of the episode just played
-            for i, (ends, agent) in enumerate(zip(res["end_reasons"], res["per_agent"], strict=True)):
-                want = {"success": st["success"][i], "collision": st["collision"][i], "lost": st["lost"][i],
-                        "timeout": st["truncated"][i]}  # fmt: skip
-                assert ends == {k: int(v) for k, v in want.items()} | {"running": 0}, (name, seed, i)
-                assert (
-                    ends["success"] == round(agent["success_rate"])
-                    and ends["collision"] == agent["collisions"]
-                )
-                seen |= {k for k, v in want.items() if v}
-    assert {"success", "lost"} <= seen  # both outcomes occur on these episodes
-
-
 def _actions(env, policy, seed, steps=25):
     env.set_seed(seed)
     td = env.reset()

@@ -31,20 +31,15 @@ SAMPLES_KEPT = 128  # snapshots sampled on the node grid kept for later episodes
 MARGIN = 0.1  # of the box span, on each side
 
 
-def _get(cfg, key, default=None):
-    if isinstance(cfg, dict):
-        return cfg.get(key, default)
-    return getattr(cfg, key, default)
-
-
 class RomsCurrent(CurrentField):
     kind = "roms"
 
     @classmethod
     def from_config(cls, cfg: Any, box: Box, duration_s: float, **common) -> RomsCurrent:
+        """From a complete current config (`ocean.make.current_config`)."""
         from auv_torchrl.ocean.make import DEFAULT_ROMS_FILE
 
-        path = _get(cfg, "path")
+        path = cfg.path
         paths = (
             [DEFAULT_ROMS_FILE] if path in (None, "") else ([path] if isinstance(path, str) else list(path))
         )
@@ -54,29 +49,29 @@ class RomsCurrent(CurrentField):
             ("bottom", ("log", "constant")),
             ("depth_reference", ("local", "anchor")),
         ):
-            if _get(cfg, key, allowed[0]) not in allowed:
-                raise ConfigError(f"current.{key} must be one of {allowed}, got {_get(cfg, key)!r}")
-        if float(_get(cfg, "direction_deg", 0.0) or 0.0) != 0.0:  # silently ignored before
+            if cfg[key] not in allowed:
+                raise ConfigError(f"current.{key} must be one of {allowed}, got {cfg[key]!r}")
+        if float(cfg.direction_deg or 0.0) != 0.0:
             raise ConfigError(
-                f"current.direction_deg={_get(cfg, 'direction_deg')} applies to kind=uniform and tidal only: "
+                f"current.direction_deg={cfg.direction_deg} applies to kind=uniform and tidal only: "
                 "a ROMS current flows as its file says (in a sum, set it on each component)"
             )
         data = RomsData(
             paths,
-            time_outside=_get(cfg, "time_outside", "error"),
-            bottom=_get(cfg, "bottom", "log"),
-            z0=float(_get(cfg, "z0", 0.01)),
-            space_outside=_get(cfg, "space_outside", "error"),
+            time_outside=cfg.time_outside,
+            bottom=cfg.bottom,
+            z0=float(cfg.z0),
+            space_outside=cfg.space_outside,
         )
         return cls(
             data,
             box,
             duration_s,
-            anchor=(float(_get(cfg, "anchor_lon", 119.25)), float(_get(cfg, "anchor_lat", 21.5))),
-            spatial_scale=float(_get(cfg, "spatial_scale", 100.0)),
-            time_scale=float(_get(cfg, "time_scale", 60.0)),
-            start_time=_get(cfg, "start_time"),
-            depth_reference=_get(cfg, "depth_reference", "local"),
+            anchor=(float(cfg.anchor_lon), float(cfg.anchor_lat)),
+            spatial_scale=float(cfg.spatial_scale),
+            time_scale=float(cfg.time_scale),
+            start_time=cfg.start_time,
+            depth_reference=cfg.depth_reference,
             **common,
         )
 

@@ -183,3 +183,19 @@ def test_flip_v_negates_north_only_in_the_episodes_drawn(kind):
         assert abs(a[:, 1]).max() > 0 and flip.strength() == pytest.approx(plain.strength())
         flipped += flip.flip_v
     assert 8 <= flipped <= 32  # Binomial(40, 0.5): outside this with probability < 1e-4
+
+
+def test_a_partial_current_config_is_completed_from_the_packaged_yaml():
+    """The field's settings have one source: what a config leaves out is conf/current/roms.yaml's value."""
+    from omegaconf import OmegaConf
+
+    from auv_torchrl.config import CONF_DIR
+    from auv_torchrl.ocean.make import current_config
+
+    yaml = OmegaConf.load(CONF_DIR / "current" / "roms.yaml")
+    cfg = current_config({"kind": "uniform", "intensity": 0.8})
+    assert cfg.kind == "uniform" and cfg.intensity == 0.8
+    for key in ("time_scale", "direction_deg", "turbulence_tau_s", "anchor_lon", "z0", "bottom"):
+        assert cfg[key] == yaml[key], key
+    with pytest.raises(ConfigError, match="intensty"):
+        make_current_field({"kind": "uniform", "intensty": 0.8}, BOX, 150.0)

@@ -45,7 +45,8 @@ def run(cfg: DictConfig, run_dir: str) -> dict:
     from torchrl.checkpoint import resume_config
 
     from auv_torchrl.errors import CheckpointError
-    from auv_torchrl.training.loop import resolve_resume, train
+    from auv_torchrl.training.checkpoints import resolve_resume
+    from auv_torchrl.training.experiment import train
     from auv_torchrl.training.validate import check_config
 
     if cfg.resume:

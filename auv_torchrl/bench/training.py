@@ -101,7 +101,7 @@ def bench_collector(frames: int = 600, size: int = 32, workers=(1, 2)) -> dict:
     from omegaconf import OmegaConf
 
     from auv_torchrl.config import compose
-    from auv_torchrl.training.loop import make_agents, make_collector
+    from auv_torchrl.training.builders import make_agents, make_collector
 
     os.environ.setdefault("MUJOCO_GL", "egl")
     out = {"camera": size}

@@ -18,7 +18,8 @@ from omegaconf import OmegaConf
 
 from auv_torchrl.agents.policy_io import save_policy
 from auv_torchrl.errors import CheckpointError
-from auv_torchrl.training.loop import load_agents, make_agents, net_spec, resolve_resume
+from auv_torchrl.training.builders import make_agents, net_spec
+from auv_torchrl.training.checkpoints import load_agents, resolve_resume
 
 
 def export_policy(checkpoint: str | Path, out_dir: str | Path) -> Path:

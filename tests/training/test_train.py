@@ -81,7 +81,7 @@ def test_start_stage_is_chosen_by_the_frames_done():
     there on, at its own current (intensity_range included)."""
     from omegaconf import OmegaConf
 
-    from auv_torchrl.training.loop import collector_stage
+    from auv_torchrl.training.builders import collector_stage
 
     cfg = compose_tiny(
         ["current.intensity_range=[0.5,1.0]", "collector.start_intensity=0.2", "collector.flip_current_v=0"]
@@ -102,7 +102,7 @@ def test_flip_current_v_reaches_the_workers_only():
     the run's own config (which the evaluator gets) keeps 0; at 0 the workers get the run's config as it is."""
     from omegaconf import OmegaConf
 
-    from auv_torchrl.training.loop import collector_stage
+    from auv_torchrl.training.builders import collector_stage
 
     cfg = compose_tiny(["collector.start_intensity=0.2"])
     assert cfg.collector.flip_current_v == 0.5
@@ -190,7 +190,7 @@ def test_policy_file_checks(tiny_run, tmp_path):
     ],
 )
 def test_incompatible_settings_fail_before_any_worker(override, message, tmp_path):
-    from auv_torchrl.training.loop import train
+    from auv_torchrl.training.experiment import train
 
     with pytest.raises(ConfigError, match=message):
         train(compose_tiny(override), tmp_path / "run")
@@ -209,7 +209,7 @@ def test_cli_bad_input_exit_2_one_line(tmp_path):
 def test_corrupt_checkpoint_is_named(tiny_run, tmp_path):
     import shutil
 
-    from auv_torchrl.training.loop import resolve_resume
+    from auv_torchrl.training.checkpoints import resolve_resume
 
     run_dir, _ = tiny_run
     copy = tmp_path / "run"
@@ -349,7 +349,7 @@ def test_sigkill_loses_at_most_one_checkpoint_interval_and_resume_restores(tmp_p
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
     killed_at = _progress(run_dir)["frames"]
-    from auv_torchrl.training.loop import resolve_resume
+    from auv_torchrl.training.checkpoints import resolve_resume
 
     ckpt = resolve_resume(run_dir)
     saved = Checkpoint.read_component(ckpt, "run_state")
@@ -378,7 +378,8 @@ def test_init_from_loads_another_runs_agents(tiny_run):
     """init_from: the networks, target critics and temperatures of the run's newest checkpoint, exactly."""
     from torchrl.checkpoint import Checkpoint
 
-    from auv_torchrl.training.loop import load_init_agents, make_agents, resolve_resume
+    from auv_torchrl.training.builders import make_agents
+    from auv_torchrl.training.checkpoints import load_init_agents, resolve_resume
 
     run_dir, _ = tiny_run
     cfg = compose_tiny()
@@ -393,7 +394,7 @@ def test_init_from_loads_another_runs_agents(tiny_run):
 
 
 def test_init_from_bad_checkpoint_is_named_before_the_run_dir(tiny_run, tmp_path):
-    from auv_torchrl.training.loop import train
+    from auv_torchrl.training.experiment import train
 
     run_dir, _ = tiny_run
     with pytest.raises(CheckpointError, match="do not fit this run's networks"):

@@ -1,0 +1,117 @@
+"""What a training job is built from: the networks' spec, the agents, the collector of each stage, the evaluator."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from omegaconf import DictConfig
+from torchrl.collectors import Collector, MultiAsyncCollector, MultiCollector, MultiSyncCollector
+
+from auv_torchrl.agents.sac import NetSpec, SACAgents
+from auv_torchrl.envs import EnvFactory
+from auv_torchrl.training.factories import policy_factory
+
+
+def net_spec(cfg: DictConfig) -> NetSpec:
+    m = cfg.model
+    return NetSpec(
+        n_agents=int(cfg.env.n_agents),
+        image_size=int(cfg.env.camera.size),
+        cnn_channels=None if m.cnn_channels is None else tuple(m.cnn_channels),
+        mlp_cells=None if m.mlp_cells is None else tuple(m.mlp_cells),
+        position_scale=float(m.position_scale),
+        height_scale=None if m.get("height_scale") is None else float(m.height_scale),
+    )
+
+
+def make_agents(cfg: DictConfig) -> SACAgents:
+    a = cfg.algo
+    return SACAgents(
+        net_spec(cfg),
+        lr=a.lr,
+        gamma=a.gamma,
+        tau=a.tau,
+        alpha_init=a.alpha_init,
+        target_entropy=a.target_entropy,
+        min_alpha=a.min_alpha,
+        max_alpha=a.max_alpha,
+        front_bias=float(a.get("front_bias", 0.0)),
+    )
+
+
+def collector_stage(cfg: DictConfig, cfg_container: dict, frames_done: int) -> tuple[dict, int]:
+    """The workers' config and the frame count their collector stops at: the start stage
+    (collector.start_intensity, until collector.start_frames) while frames_done is below it, else the run's;
+    with collector.flip_current_v, the workers' current.flip_v_prob."""
+    c = cfg.collector
+    if float(c.flip_current_v) > 0:  # the workers' episodes only: the evaluator keeps cfg_container's current
+        current = {**cfg_container["current"], "flip_v_prob": float(c.flip_current_v)}
+        cfg_container = {**cfg_container, "current": current}
+    start = int(c.start_frames)
+    if frames_done >= start:
+        return cfg_container, int(c.total_frames)
+    current = {**cfg_container["current"], "intensity": float(c.start_intensity), "intensity_range": None}
+    return {**cfg_container, "current": current}, start
+
+
+def make_collector(cfg: DictConfig, actor, cfg_container: dict, frames_done: int):
+    c = cfg.collector
+    cfg_container, until = collector_stage(cfg, cfg_container, frames_done)
+    remaining = max(until - frames_done, int(c.frames_per_batch))
+    random_left = max(int(cfg.algo.init_random_frames) - frames_done, 0)
+    kw = dict(
+        frames_per_batch=int(c.frames_per_batch),
+        total_frames=remaining,
+        init_random_frames=random_left or None,
+    )
+    sync = bool(c.sync)
+    if int(c.num_workers) == 1 and sync:
+        coll = Collector(EnvFactory(cfg_container, threads=1)(), actor, **kw)
+    else:
+        from torchrl.weight_update import SharedMemWeightSyncScheme
+
+        envs = [EnvFactory(cfg_container, threads=1)] * int(c.num_workers)
+        kw["weight_sync_schemes"] = {"policy": SharedMemWeightSyncScheme(atomic=True)}
+        if sync:
+            coll = MultiSyncCollector(envs, actor, cat_results="stack", **kw)
+        else:
+            coll = MultiAsyncCollector(envs, actor, **kw)
+    coll.set_seed(int(cfg.seed) + frames_done)
+    return coll
+
+
+def start_collector(cfg: DictConfig, actor, cfg_container: dict, frames_done: int):
+    """A collector (`make_collector`), its iterator and its worker pids (none for an in-process one)."""
+    coll = make_collector(cfg, actor, cfg_container, frames_done)
+    return coll, iter(coll), [p.pid for p in getattr(coll, "procs", [])]
+
+
+def shutdown_collector(collector) -> None:
+    if isinstance(collector, MultiCollector):
+        collector.shutdown(raise_on_error=False)
+    else:
+        collector.shutdown()
+
+
+def make_evaluator(cfg: DictConfig, cfg_container: dict, run_dir: Path):
+    """The training-time evaluator (held-out episodes at the run's own current), or None with eval.every_frames=0."""
+    if int(cfg.eval.every_frames) <= 0:
+        return None
+    from auv_torchrl.training.evaluator import TrainEvaluator
+
+    rng = cfg.current.get("intensity_range")
+    intensity = (
+        {"intensity": cfg.current.intensity}
+        if rng is None
+        else {"intensity": None, "intensity_range": [float(x) for x in rng]}
+    )
+    return TrainEvaluator(
+        cfg_container,
+        policy_factory(net_spec(cfg)),
+        seed=int(cfg.seed) + int(cfg.eval.seed_offset),
+        episodes=int(cfg.eval.episodes),
+        max_steps=int(cfg.env.max_steps),
+        out_dir=run_dir / "eval",
+        intensity=intensity,
+        video=bool(cfg.eval.video) or cfg.logger.backend == "wandb",
+    )

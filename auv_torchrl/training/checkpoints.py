@@ -1,0 +1,106 @@
+"""A training job's checkpoints (torchrl.checkpoint): what each holds, finding the one to resume, loading agents."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+from torchrl.checkpoint import Checkpoint, GlobalRNGState, RunCheckpointer
+
+from auv_torchrl.errors import CheckpointError
+
+
+def read_logger_state(resume_path: str | Path | None) -> dict | None:
+    """The logger's state saved in the checkpoint to resume, if it holds one; CheckpointError on a bad one."""
+    if resume_path is None:
+        return None
+    try:
+        if "logger" in Checkpoint.manifest(resume_path)["components"]:
+            return Checkpoint.read_component(resume_path, "logger")
+    except Exception as exc:
+        raise CheckpointError(f"checkpoint {resume_path} is missing or corrupt: {exc}") from None
+    return None
+
+
+def make_checkpointer(
+    cfg: DictConfig, agents, state: dict, replay, logger, ckpt_dir: Path, resume_path: str | Path | None
+) -> RunCheckpointer:
+    """The run's rotating checkpoints in `ckpt_dir`: config, agents, their optimizers, `state` (the run's
+    counters), the global RNG, with checkpoint.save_buffer the replay, and the logger. With `resume_path`,
+    everything is restored from it first."""
+    ckpt = Checkpoint(
+        config=OmegaConf.to_container(cfg, resolve=False),
+        agents=agents,
+        **agents.optimizers,
+        run_state=state,
+        rng=GlobalRNGState(),
+    )
+    if bool(cfg.checkpoint.save_buffer):
+        ckpt.register("replay_buffer", replay)
+    if logger is not None:
+        ckpt.register("logger", logger)
+    runner = RunCheckpointer(
+        ckpt,
+        directory=ckpt_dir,
+        interval=int(cfg.checkpoint.every_frames),
+        keep_last=int(cfg.checkpoint.keep),
+        resume_path=resume_path,
+        optional=("logger", "replay_buffer"),
+    )
+    if resume_path is not None:
+        try:
+            runner.restore()
+        except Exception as exc:
+            raise CheckpointError(f"cannot restore checkpoint {runner.resume_path}: {exc}") from None
+        runner.rotation.directory = ckpt_dir  # keep saving in this run's checkpoints/
+    return runner
+
+
+def resolve_resume(path: str | Path) -> Path:
+    """RUN_DIR (or its checkpoints/, or one checkpoint) -> the newest checkpoint; CheckpointError naming a missing
+    or corrupt one (a corrupt newest checkpoint is an error, not silently skipped)."""
+    p = Path(path)
+    if Checkpoint.is_checkpoint(p):
+        return p
+    for rot in (p / "checkpoints", p):
+        if not rot.is_dir():
+            continue
+        entries = sorted(c for c in rot.iterdir() if c.name.startswith("checkpoint-"))
+        if not entries:
+            continue
+        newest = entries[-1]
+        try:
+            Checkpoint.manifest(newest)
+        except Exception as exc:
+            raise CheckpointError(f"checkpoint {newest} is corrupt: {exc}") from None
+        return newest
+    raise CheckpointError(f"no checkpoint found at {p} (expected {p / 'checkpoints'})")
+
+
+def load_agents(agents, path: str | Path) -> Path:
+    """Load the agents (networks, target critics, temperatures) of a checkpoint into `agents`; optimizers, replay
+    and counters are not touched. `path`: a run dir, its checkpoints/ or one checkpoint. Returns the checkpoint;
+    CheckpointError names a missing, unreadable or ill-fitting one (callers prefix the key that asked)."""
+    ckpt = resolve_resume(path)
+    try:
+        state = Checkpoint.read_component(ckpt, "agents")
+    except Exception as exc:
+        raise CheckpointError(f"cannot read the agents of {ckpt}: {exc}") from None
+    try:
+        agents.load_state_dict(state)
+    except RuntimeError as exc:  # missing keys or other shapes: another camera size, AUV count or model
+        first = str(exc).strip().splitlines()
+        detail = "; ".join(line.strip() for line in first[1:3]) or first[0]
+        raise CheckpointError(
+            f"the agents of {ckpt} do not fit this run's networks "
+            f"(env.camera.size, env.n_agents and model.* must match): {detail}"
+        ) from None
+    return ckpt
+
+
+def load_init_agents(agents, path: str | Path) -> Path:
+    """`init_from`: another run's agents into a fresh run (load_agents, errors prefixed `init_from:`)."""
+    try:
+        return load_agents(agents, path)
+    except CheckpointError as exc:
+        raise CheckpointError(f"init_from: {exc}") from None

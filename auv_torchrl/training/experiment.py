@@ -68,9 +68,8 @@ class Experiment:
     def _setup_agents(self) -> None:
         self.agents = make_agents(self.cfg)
         self.spec = net_spec(self.cfg)
-        if self.resume_path is None and self.cfg.get(
-            "init_from"
-        ):  # before the run dir: a bad one leaves nothing
+        # init_from: before the run dir exists, so a bad one leaves nothing
+        if self.resume_path is None and self.cfg.get("init_from"):
             load_init_agents(self.agents, self.cfg.init_from)
 
     def _setup_run_dir(self, run_dir: str | Path) -> None:
@@ -82,9 +81,7 @@ class Experiment:
     def _setup_replay(self) -> None:
         buf = self.cfg.buffer
         scratch = Path(buf.scratch_dir or self.run_dir / "replay")
-        if (
-            scratch.exists()
-        ):  # a previous (killed) process's memmaps: the checkpoint holds the buffer to restore
+        if scratch.exists():  # a killed process's memmaps: the checkpoint holds the buffer to restore
             shutil.rmtree(scratch)
         self.replay = CompactReplay(
             int(buf.size), int(self.cfg.algo.batch_size), scratch, compact=bool(buf.compact)
@@ -109,7 +106,7 @@ class Experiment:
 
     def run(self) -> dict:
         """Collect until collector.total_frames, then the final evaluation, checkpoint and policy.pt."""
-        cfg, state = self.cfg, self.state
+        state = self.state
         self._setup_loop()
         try:
             if state["frames"] < self.total:
@@ -119,14 +116,11 @@ class Experiment:
                 if batch is None:  # the start stage ended (collector.start_frames): the run's own current
                     continue
                 n = self._store(batch)
-                if state["frames"] >= int(cfg.algo.init_random_frames) and len(self.replay) >= int(
-                    cfg.algo.batch_size
-                ):
+                if self._ready_to_update():
                     self._update()
                 self._maybe_eval()
                 self._report(n)
-                self.runner.save(state["frames"])
-                self.clock.lap("checkpoint")
+                self._maybe_checkpoint()
             return self._finish()
         finally:
             self._close()
@@ -177,6 +171,11 @@ class Experiment:
             self.state["last_success"] = succ
         return n
 
+    def _ready_to_update(self) -> bool:
+        """Past algo.init_random_frames, with a batch's worth in the replay."""
+        algo, frames = self.cfg.algo, self.state["frames"]
+        return frames >= int(algo.init_random_frames) and len(self.replay) >= int(algo.batch_size)
+
     def _update(self) -> None:
         """algo.updates_per_batch SAC updates (the first algo.critic_warmup_updates of the run train the critics
         only), then the new policy to the workers."""
@@ -204,9 +203,8 @@ class Experiment:
         if res is not None:
             log_eval(self.logger, res)
             self.state["last_eval"] = res["mean_success_rate"]
-        if self.state["frames"] >= self.next_eval and self.evaluator.trigger(
-            self.agents.actor, self.state["frames"]
-        ):
+        frames = self.state["frames"]
+        if frames >= self.next_eval and self.evaluator.trigger(self.agents.actor, frames):
             self.next_eval += int(self.cfg.eval.every_frames)
         self.clock.lap("eval")
 
@@ -230,6 +228,11 @@ class Experiment:
         }
         write_json(self.run_dir / "progress.json", progress)
         self.clock.lap("other")
+
+    def _maybe_checkpoint(self) -> None:
+        """A checkpoint where the frames passed checkpoint.every_frames (RunCheckpointer's interval)."""
+        self.runner.save(self.state["frames"])
+        self.clock.lap("checkpoint")
 
     def _final_eval(self) -> dict | None:
         """The round in flight, then one round on the final weights (its result, or None)."""

@@ -364,7 +364,7 @@ def test_bench_camera_reports_both_backends():
 
 
 def test_flat_copy_only_on_the_mujoco_versions_it_was_tested_on():
-    from auv_torchrl.sim.camera.raycast import flat_copy_works
+    from auv_torchrl.sim.camera.raycast_scene import flat_copy_works
 
     assert flat_copy_works("3.2.0") and flat_copy_works("4.2.0") and flat_copy_works(mujoco.__version__)
     assert not flat_copy_works("4.3.0") and not flat_copy_works("4.10.1") and not flat_copy_works("5.0.0")

@@ -44,11 +44,11 @@ def render_episode(src: VideoSource, out_dir: Path, size: tuple[int, int] = (240
     from omegaconf import OmegaConf
 
     from auv_torchrl.agents import load_policy
-    from auv_torchrl.envs import make_env_from_cfg
+    from auv_torchrl.envs import make_env
 
     cfg = OmegaConf.create(src.cfg)
     h, w = size
-    env = make_env_from_cfg(cfg)
+    env = make_env(cfg)
     try:
         policy = load_policy(src.run_dir / "policy.pt", env)
         seed = int(cfg.seed) + int(cfg.get("eval", {}).get("seed_offset", 1_000_000))

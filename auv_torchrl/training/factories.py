@@ -1,37 +1,17 @@
-"""Module-level factories handed to worker processes (spawn): envs, the eval env, the policy.
+"""What the training hands to worker processes (spawn): the evaluation env and the policy.
 
-Everything they take is a plain container (picklable); configs are rebuilt as OmegaConf in the worker.
+Envs come from `auv_torchrl.envs.EnvFactory` (a collector worker's: `EnvFactory(cfg_container, threads=1)`);
+everything here takes plain containers (picklable).
 """
 
 from __future__ import annotations
 
-import os
 from functools import partial
 
-import torch
-from omegaconf import OmegaConf
 from torchrl.envs import Transform, TransformedEnv
 
 from auv_torchrl.agents.sac import NetSpec, make_actor
-
-
-def _worker_setup() -> None:
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
-    torch.set_num_threads(1)
-
-
-def build_env(cfg):
-    """The TorchRL env for a composed config (env + current + seed)."""
-    from auv_torchrl.envs import make_env_from_cfg
-
-    return make_env_from_cfg(cfg)
-
-
-def env_factory(cfg_container: dict):
-    """Training env in a collector worker."""
-    _worker_setup()
-    return build_env(OmegaConf.create(cfg_container))
+from auv_torchrl.envs import EnvFactory
 
 
 class FixedEpisodeSeeds(Transform):
@@ -56,8 +36,7 @@ class FixedEpisodeSeeds(Transform):
 
 def eval_env_factory(cfg_container: dict, seed: int, episodes: int):
     """Evaluation env in the Evaluator's worker process: fixed held-out episode seeds."""
-    _worker_setup()
-    return TransformedEnv(build_env(OmegaConf.create(cfg_container)), FixedEpisodeSeeds(seed, episodes))
+    return TransformedEnv(EnvFactory(cfg_container, threads=1)(), FixedEpisodeSeeds(seed, episodes))
 
 
 def make_policy(env=None, *, spec: dict):

@@ -136,12 +136,12 @@ def test_training_eval_equals_auv_eval_metrics(tiny_run):
     from omegaconf import OmegaConf
 
     from auv_torchrl.agents import load_policy
-    from auv_torchrl.envs import make_env_from_cfg
+    from auv_torchrl.envs import make_env
     from auv_torchrl.evaluation import evaluate_policy
 
     run_dir, _ = tiny_run
     cfg = OmegaConf.load(run_dir / "config.yaml")
-    env = make_env_from_cfg(cfg)
+    env = make_env(cfg)
     policy = load_policy(run_dir / "policy.pt", env)
     td = policy(env.reset())
     act = td.get(("agents", "action"))
@@ -465,7 +465,7 @@ def test_per_auv_choice_takes_each_auvs_actor_from_its_best_candidate(tiny_run, 
 
     from auv_torchrl.agents import load_policy
     from auv_torchrl.agents.policy_io import read_policy_file
-    from auv_torchrl.envs import make_env_from_cfg
+    from auv_torchrl.envs import make_env
     from auv_torchrl.training.select import main
 
     p200, p400 = (_validated(tiny_run, tmp_path, c) for c in ("200", "400"))
@@ -487,7 +487,7 @@ def test_per_auv_choice_takes_each_auvs_actor_from_its_best_candidate(tiny_run, 
     assert any(not torch.equal(src[0]["state_dict"][k], src[1]["state_dict"][k]) for k in stacked)
     assert (tmp_path / "sel" / "config.yaml").read_text() == (p200 / "config.yaml").read_text()
     # acting: each AUV's action is its source's on the same observation
-    env = make_env_from_cfg(OmegaConf.load(tiny_run[0] / "config.yaml"))
+    env = make_env(OmegaConf.load(tiny_run[0] / "config.yaml"))
     td = env.reset()
     logits = [
         load_policy(p, env).actor(td.clone()).get(("agents", "logits"))

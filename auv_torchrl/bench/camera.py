@@ -129,13 +129,11 @@ def opengl_renderer(model: mujoco.MjModel, height: int, width: int | None = None
 
 
 def _task_env(size: int, backend: str, seed: int):
-    from auv_torchrl.config import compose
-    from auv_torchrl.ocean import make_current_field
-    from auv_torchrl.sim import episode_duration, make_composer_env, operating_box
+    """The composer env inside `auv_torchrl.envs.make_env`'s env (no current), and that env."""
+    from auv_torchrl.envs import make_env
 
-    cfg = compose(["current=none", f"env.camera.size={size}", f"env.camera.backend={backend}"])
-    field = make_current_field(cfg.current, box=operating_box(cfg.env), duration_s=episode_duration(cfg.env))
-    return make_composer_env(cfg.env, field, seed=seed), cfg
+    env = make_env(["current=none", f"env.camera.size={size}", f"env.camera.backend={backend}"], seed=seed)
+    return env.composer_env, env
 
 
 def _actions(rng: np.random.Generator, n: int, steps: int) -> np.ndarray:
@@ -147,19 +145,20 @@ def _actions(rng: np.random.Generator, n: int, steps: int) -> np.ndarray:
 
 
 def _bench_task(size: int, n_poses: int, reps: int, seed: int) -> dict:
-    env_gl, cfg = _task_env(size, "opengl", seed)
-    env_ray, _ = _task_env(size, "raycast", seed)
+    env_gl, rl_gl = _task_env(size, "opengl", seed)
+    env_ray, rl_ray = _task_env(size, "raycast", seed)
+    cam_cfg = rl_gl.env_cfg.camera
     try:
-        n = cfg.env.n_agents
+        n = rl_gl.n_agents
         acts = _actions(np.random.default_rng(seed), n, n_poses)
         # per image: the task's own OpenGL cameras vs RaycastCameras built as the task builds them
         env_gl.reset()
         physics, task = env_gl.physics, env_gl.task
         model, data = physics.model.ptr, physics.data.ptr
         bodies = [physics.bind(a.body).element_id for a in task.auvs]
-        opts = raycast_options(cfg.env.camera)  # the task's look, as its raycast backend builds them
+        opts = raycast_options(cam_cfg)  # the task's look, as its raycast backend builds them
         rays = [
-            RaycastCamera(model, c, size, cfg.env.camera.fovy, b, **opts)
+            RaycastCamera(model, c, size, cam_cfg.fovy, b, **opts)
             for c, b in zip(task.camera_names, bodies, strict=True)
         ]
         for cam in rays:
@@ -180,10 +179,10 @@ def _bench_task(size: int, n_poses: int, reps: int, seed: int) -> dict:
             for state in states:
                 mujoco.mj_setState(model, data, state, spec)
                 mujoco.mj_forward(model, data)
-                task._cams.render(physics, out, every)  # warm
+                task.render_cameras(physics, out, every)  # warm
                 t0 = time.perf_counter()
                 for _ in range(reps):
-                    task._cams.render(physics, out, every)
+                    task.render_cameras(physics, out, every)
                 t_gl += time.perf_counter() - t0
             for state in states:
                 mujoco.mj_setState(model, data, state, spec)
@@ -224,8 +223,8 @@ def _bench_task(size: int, n_poses: int, reps: int, seed: int) -> dict:
             "env_step_ms_raycast": 1e3 * s_ray / steps,
         }
     finally:
-        for env in (env_gl, env_ray):
-            env.task.close()
+        for env, rl in ((env_gl, rl_gl), (env_ray, rl_ray)):
+            rl.close()  # the task's cameras
             env.close()
 
 

@@ -43,7 +43,7 @@ def bench_env(
     rng = np.random.default_rng(seed)
     acts = np.where(rng.random((steps, n)) < 0.7, 4, rng.integers(0, 6, size=(steps, n)))
     onehot = torch.nn.functional.one_hot(torch.from_numpy(acts), 6).to(torch.int64)
-    raw = env._env
+    raw = env.composer_env
     per = max(steps // rounds, 1)
     t_raw = t_rl = 0.0
     n_raw = n_rl = 0
@@ -72,7 +72,7 @@ def bench_env(
         raw.step(acts[k])
 
     def run_raw(r, block):
-        raw._random_state = np.random.RandomState(seed + r)
+        raw.random_state.seed(seed + r)
         raw.reset()
         t0 = now()
         for k in block:
@@ -110,9 +110,10 @@ def bench_env(
         ratios.append(dt_rl / dt_raw - 1.0)
     # where the time goes: the cameras alone
     task = env.task
+    pixels = task.render_cameras(raw.physics)
     t0 = time.perf_counter()
     for _ in range(50):
-        task._cams.render(raw.physics, task._pixels, np.ones(n, bool))
+        task.render_cameras(raw.physics, pixels)
     render_ms = (time.perf_counter() - t0) / 50 * 1e3
     size = int(env.env_cfg.camera.size)
     env.close()

@@ -25,7 +25,7 @@ def fingerprint(overrides=(), steps: int = 1500, seed: int = 3) -> tuple[int, st
 
     env = make_env(list(overrides), seed=seed)
     try:
-        raw = env._env
+        raw = env.composer_env
         rng = np.random.default_rng(seed)
         acts = np.where(rng.random((steps, env.n_agents)) < 0.8, 4, rng.integers(0, 6, (steps, env.n_agents)))
         digest, episodes = hashlib.sha256(), 1

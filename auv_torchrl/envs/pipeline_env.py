@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import torch
 from tensordict import TensorDict
@@ -28,7 +26,10 @@ class AUVPipelineEnv(EnvBase):
 
     Per-agent done/terminated/truncated live under "agents" (observation entries: the episode goes on until
     every AUV is done; only the root done/terminated/truncated end it). A done AUV stays put; its rows have
-    ("agents", "alive") False from the next observation on and reward 0."""
+    ("agents", "alive") False from the next observation on and reward 0.
+
+    Public attributes: `env_cfg` (the validated sim.config.EnvConfig), `field` (the current field),
+    `composer_env` (the dm_control composer Environment it wraps) and `task` (its sim.task.PipelineTask)."""
 
     batch_locked = True
 
@@ -46,8 +47,8 @@ class AUVPipelineEnv(EnvBase):
             current_cfg, box=operating_box(env_cfg), duration_s=episode_duration(env_cfg)
         )
         self.field = field
-        self._env = make_composer_env(env_cfg, field, seed=seed)
-        self.task = self._env.task
+        self.composer_env = make_composer_env(env_cfg, field, seed=seed)
+        self.task = self.composer_env.task
         size = int(env_cfg.camera.size)
         obs = Composite(
             pixels=Bounded(0, 255, shape=(n, 3, size, size), dtype=torch.uint8, device=device),
@@ -89,17 +90,17 @@ class AUVPipelineEnv(EnvBase):
 
     # ---- EnvBase ---------------------------------------------------------------------------------
     def _set_seed(self, seed: int | None):
-        self._env._random_state = np.random.RandomState(seed)
+        self.composer_env.random_state.seed(seed)  # in place: what np.random.RandomState(seed) draws
         return seed
 
     def _reset(self, tensordict=None, **kwargs):
-        self._ts = self._env.reset()
+        self._ts = self.composer_env.reset()
         return self._pack(self._ts, reset=True)
 
     def _step(self, tensordict):
         act = tensordict.get(("agents", "action")).detach().cpu().numpy()
         action = act.argmax(-1) if act.ndim == 2 and act.shape[-1] == 6 else act.reshape(-1)
-        self._ts = self._env.step(action)
+        self._ts = self.composer_env.step(action)
         return self._pack(self._ts, reset=False)
 
     @property
@@ -118,7 +119,7 @@ class AUVPipelineEnv(EnvBase):
         about a microsecond hot and several cold (after a render), so the wrapper makes as few as it can
         (np.array of a tuple of rows, not np.stack: the same block, ~4 us less each)."""
         dev = self.device
-        st = self.task._status
+        st = self.task.status_view()
         o = ts.observation
         term, trunc = st["terminated"], st["truncated"]
         done = term | trunc
@@ -175,15 +176,9 @@ class AUVPipelineEnv(EnvBase):
 
     def render_overview(self, height: int = 240, width: int = 320) -> np.ndarray:
         """A chase view of the formation (fog off), uint8 [H, W, 3], for report videos."""
-        physics = self._env.physics
-        pos = self.task._obs.get("position") if self.task._obs else None
-        if pos is None:
-            pos = np.zeros((self.n_agents, 3))
-        st = self.task.status()
-        heading = float(np.mean(st.get("path_heading", np.zeros(1))))
-        return self.task._cams.render_overview(physics, height, width, pos.mean(0), math.degrees(heading))
+        return self.task.render_overview(self.composer_env.physics, height, width)
 
     def close(self, *, raise_if_closed: bool = True):
-        if getattr(self, "_env", None) is not None:
+        if getattr(self, "composer_env", None) is not None:
             self.task.close()
         return super().close(raise_if_closed=raise_if_closed)

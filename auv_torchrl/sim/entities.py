@@ -29,7 +29,7 @@ class Seabed(composer.Arena):
         name: str = "seabed",
     ):
         super()._build(name=name)
-        root = self._mjcf_root
+        root = self.mjcf_model  # the root Arena._build made
         root.option.gravity = (0.0, 0.0, 0.0)  # neutral buoyancy: weight and buoyancy cancel (docs/SIM.md)
         root.option.integrator = "implicitfast"
         root.statistic.extent = 1.0  # znear, zfar and fog distances are in units of extent: metres here

@@ -12,6 +12,8 @@ Definitions (docs/SIM.md): for AUV i with lateral offset o_i (+ left of the pipe
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from types import MappingProxyType
 
 import numpy as np
 from dm_control import composer
@@ -351,5 +353,28 @@ class PipelineTask(composer.Task):
         self._bound = None
 
     def status(self) -> dict[str, np.ndarray]:
-        """Per-AUV arrays [N] of the last step (or of the reset): see STATUS_KEYS and docs/SIM.md."""
+        """Per-AUV arrays [N] of the last step (or of the reset), copies: see STATUS_KEYS and docs/SIM.md."""
         return {k: np.array(v, copy=True) for k, v in self._status.items()}
+
+    def status_view(self) -> Mapping[str, np.ndarray]:
+        """`status()` without the copies, for the env's hot path: a read-only mapping of the task's own arrays.
+
+        The task writes new arrays at each step and reset and never changes these, so they keep the values of
+        the step they were read at; callers must not write into them."""
+        return MappingProxyType(self._status)
+
+    def render_cameras(self, physics, out: np.ndarray | None = None, which: np.ndarray | None = None):
+        """Render the AUVs' cameras (every one, or those where `which` [N] is True) now, into `out`
+        [N, H, W, 3] uint8 (a new array if None), and return it. The observation's pixels are not touched."""
+        if out is None:
+            out = np.zeros((self.n, self.size, self.size, 3), dtype=np.uint8)
+        self._cams.render(physics, out, np.ones(self.n, bool) if which is None else which)
+        return out
+
+    def render_overview(self, physics, height: int = 240, width: int = 320) -> np.ndarray:
+        """A chase view of the formation (fog off), uint8 [H, W, 3]: behind the AUVs' mean position,
+        looking along their mean path heading (for report videos)."""
+        pos = self._obs.get("position")
+        centre = np.zeros(3) if pos is None else pos.mean(0)
+        heading = float(np.mean(self._status.get("path_heading", np.zeros(1))))
+        return self._cams.render_overview(physics, height, width, centre, math.degrees(heading))

@@ -236,3 +236,37 @@ def test_pipe_in_view_is_the_frustum_rule(make):
         np.testing.assert_array_equal(got, want)
         counts += np.bincount(want.astype(int), minlength=2)
     assert counts.min() > 50  # both verdicts, often
+
+
+def test_status_view_is_the_status_without_copies(make):
+    env, _ = make(["current=uniform", "current.intensity=0.5"])
+    env.reset()
+    for a in ([4, 4, 4], [2, 0, 5]):
+        env.step(np.array(a))
+        view, copy = env.task.status_view(), env.task.status()
+        assert list(view) == list(copy)
+        for k, v in copy.items():
+            np.testing.assert_array_equal(view[k], v)
+            assert view[k] is env.task.status_view()[k] and view[k] is not v  # the task's own arrays
+        with pytest.raises(TypeError):
+            view["success"] = v  # a read-only mapping
+    before = {k: v.copy() for k, v in view.items()}
+    env.step(np.array([3, 1, 4]))
+    for k, v in before.items():  # the next step writes new arrays, the old ones keep their values
+        np.testing.assert_array_equal(view[k], v)
+
+
+def test_render_cameras_gives_the_observed_pixels_and_the_overview_a_picture(make):
+    env, _ = make(["current=uniform", "current.intensity=0.5"])
+    env.reset()
+    ts = env.step(np.array([4, 2, 4]))
+    seen = ts.observation["pixels"].copy()
+    got = env.task.render_cameras(env.physics)
+    np.testing.assert_array_equal(got, seen)
+    out = np.zeros_like(seen)
+    assert env.task.render_cameras(env.physics, out, np.array([False, True, False])) is out
+    assert not out[[0, 2]].any()
+    np.testing.assert_array_equal(out[1], seen[1])
+    np.testing.assert_array_equal(ts.observation["pixels"], seen)  # the observation is left alone
+    img = env.task.render_overview(env.physics, 60, 80)
+    assert img.shape == (60, 80, 3) and img.dtype == np.uint8 and img.std() > 5

@@ -12,7 +12,7 @@ import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
-from auv_torchrl.envs import unwrap_env
+from auv_torchrl.envs import AUVPipelineEnv, unwrap_env
 from auv_torchrl.errors import ConfigError
 
 N_ACTIONS = 6
@@ -223,14 +223,10 @@ def _vehicle_params(cfg) -> dict:
 
 
 def _env_params(env) -> dict:
-    """Speeds, damping and control step from the env's config (AUVPipelineEnv.env_cfg), else {} (defaults)."""
-    cfg = vars(unwrap_env(env)).get("env_cfg") if env is not None else None
-    if cfg is None:  # e.g. a batched ParallelEnv / SerialEnv: the sim's default speeds and damping
-        return {}
-    try:
-        return _vehicle_params(cfg)
-    except (AttributeError, KeyError):
-        return {}
+    """Speeds, damping and control step from the env's public config (AUVPipelineEnv.env_cfg, under any
+    TransformedEnv), else {}: the sim's defaults (e.g. for a batched ParallelEnv / SerialEnv)."""
+    base = unwrap_env(env)
+    return _vehicle_params(base.env_cfg) if isinstance(base, AUVPipelineEnv) else {}
 
 
 POLICIES = ("random", "los")

@@ -106,18 +106,18 @@ class AUVPipelineEnv(EnvBase):
     @property
     @_cache_value
     def _step_mdp(self):
-        """EnvBase's step_mdp, built in one pass (auv_torchrl.envs.step_mdp; ~45 us a step less)."""
+        """EnvBase's step_mdp, built in one pass (auv_torchrl.envs.step_mdp)."""
         return FastStepMDP(self, exclude_action=False)
 
     def _step_proc_data(self, next_tensordict):
         """EnvBase's version reshapes the rewards and fills in missing done keys: `_pack` already writes every
-        done key and the reward in their spec shapes (tested equal), so it is skipped (~28 us a step)."""
+        done key and the reward in their spec shapes (tested equal), so it is skipped."""
         return next_tensordict
 
     def _pack(self, ts, reset: bool) -> TensorDict:
         """One numpy block per dtype, then zero-copy tensor views: each numpy or tensordict call here costs
         about a microsecond hot and several cold (after a render), so the wrapper makes as few as it can
-        (np.array of a tuple of rows, not np.stack: the same block, ~4 us less each)."""
+        (np.array of a tuple of rows, not np.stack: the same block, less overhead)."""
         dev = self.device
         st = self.task.status_view()
         o = ts.observation

@@ -2,7 +2,7 @@
 
 `step_and_maybe_reset` builds the next root with torchrl's `_StepMDP`: per leaf it looks each entry up,
 tests its type and sets it through TensorDict's checks, and it copies each sub-TensorDict twice. Over the
-env's 21 leaves that is ~60 us of a ~1 ms step here. `FastStepMDP` takes `_StepMDP`'s own key trees and
+env's 21 leaves that is a visible share of a step (docs/SIM.md). `FastStepMDP` takes `_StepMDP`'s own key trees and
 builds the same result from the entries' dicts (tested equal: the same keys, batch sizes, devices and tensor
 objects, and new TensorDicts throughout). Data it was not written for (lazy stacks, non-tensor data, dim
 names, compilation) go to `_StepMDP` itself."""

@@ -84,7 +84,7 @@ class Seabed(composer.Arena):
             conaffinity=1,
             group=2,
         )
-        # The AUV cameras do not see the plane (llvmpipe draws it as a fine grid: ~4 ms a frame) but a patch
+        # The AUV cameras do not see the plane (llvmpipe draws it as a fine grid, slowly) but a patch
         # of PATCH_K x PATCH_K box tiles each that follows the camera, snapped to the texture period so the
         # sand stays put in the world (per-vertex fog needs vertices every few metres). Patch i is in geom
         # group 3 + i and only camera i shows that group.

@@ -1,4 +1,4 @@
-"""composer.Environment with a leaner physics substep: the same calls, ~3 us less per substep."""
+"""composer.Environment with a leaner physics substep: the same calls, less overhead per substep."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ class Environment(composer.Environment):
     (legacy) physics step, the PhysicsError check on MuJoCo's warning counters, the task's after_substep.
 
     composer calls these through its hook dispatcher and `Physics.step`, whose context manager, integrator
-    lookup and wrappers cost ~3 us of a ~30 us substep here (docs/SIM.md). The same MuJoCo functions
+    lookup and wrappers are a visible share of a substep (docs/SIM.md). The same MuJoCo functions
     run on the same data, so states are bit-identical (tested). Where an entity or extra hook listens to
     substeps, or the physics is not dm_control's legacy step, composer's own substep runs."""
 

@@ -337,7 +337,7 @@ def test_task_raycast_images_look_like_the_task_opengl_images():
         errs = []
         for _ in range(30):
             _place_near_track(env, cfg, rng)
-            task._cams.render(physics, out, first)
+            task.render_cameras(physics, out, first)
             errs.append(np.abs(out[0].astype(int) - cam.render(data).astype(int)))
     finally:
         env.task.close()

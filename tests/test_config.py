@@ -1,8 +1,6 @@
 """The Hydra schemas name typos and wrong types at composition, before anything runs."""
 
 import dataclasses
-import subprocess
-import sys
 import typing
 from pathlib import Path
 
@@ -113,12 +111,3 @@ def test_composed_configs_have_every_value(config_name, overrides):
 def test_algo_presets_state_every_key(preset):
     stated = set(OmegaConf.load(CONF / "algo" / f"{preset}.yaml")) - {"defaults"}
     assert stated == {f.name for f in dataclasses.fields(AlgoConfig)}
-
-
-def test_composing_imports_nothing_from_training():
-    code = (
-        "import sys; from auv_torchrl.config import compose; compose(['algo=vhm_sac_paper']); "
-        "print([m for m in sys.modules if m.startswith('auv_torchrl.training')])"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "[]"

@@ -132,7 +132,8 @@ def test_eval_rounds_leave_a_camera_video(tiny_run):
 
 
 def test_training_eval_equals_auv_eval_metrics(tiny_run):
-    """The Evaluator's per-AUV metrics are those of evaluation.evaluate_policy on the same weights and seeds."""
+    """The Evaluator's per-AUV metrics and end reasons are those of evaluation.evaluate_policy (auv-eval's path)
+    on the same weights and seeds."""
     from omegaconf import OmegaConf
 
     from auv_torchrl.agents import load_policy
@@ -148,7 +149,8 @@ def test_training_eval_equals_auv_eval_metrics(tiny_run):
     assert act.shape == (3, 6) and (act.sum(-1) == 1).all()
     ref = evaluate_policy(env, policy, 2, int(cfg.seed) + int(cfg.eval.seed_offset), record_example=False)
     mine = json.loads((run_dir / "eval" / "step_400.json").read_text())
-    assert mine["per_agent"] == ref["per_agent"]
+    assert mine["per_agent"] == ref["per_agent"] and mine["end_reasons"] == ref["end_reasons"]
+    assert sum(sum(row.values()) for row in ref["end_reasons"]) == 2 * 3
     env.close()
 
 

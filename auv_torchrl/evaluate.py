@@ -10,7 +10,6 @@ none). Bad settings print one message and exit 2, writing nothing.
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 import time
@@ -48,27 +47,11 @@ def check_config(cfg: DictConfig) -> None:
         raise ConfigError(f"eval.output is a directory, expected a file path: {cfg.eval.output}")
 
 
-def config_overrides(cfg: DictConfig, groups=("env", "current")) -> list[str]:
-    """`group.key=value` overrides that rebuild these groups exactly as composed here."""
-    out = []
-
-    def walk(prefix, node):
-        if isinstance(node, dict):
-            for k, v in node.items():
-                walk(f"{prefix}.{k}", v)
-        else:
-            out.append(f"{prefix}={json.dumps(node)}")
-
-    for group in groups:
-        walk(group, OmegaConf.to_container(cfg[group], resolve=True))
-    return out
-
-
 def build_env(cfg: DictConfig):
-    """The TorchRL env for this evaluation's env/current config (via `auv_torchrl.make_env`)."""
+    """The TorchRL env of this evaluation's env and current config (every episode seeds it itself)."""
     from auv_torchrl import make_env
 
-    return make_env(config_overrides(cfg))
+    return make_env(cfg, seed=0)
 
 
 # env keys a policy's network shape depends on: taken from policy.pt unless given on the command line

@@ -200,3 +200,24 @@ def test_multirun_sweeps_checkpoints(tmp_path):
     outs = sorted((tmp_path / "sweep").glob("*/eval.json"))
     assert [json.loads(p.read_text())["config"]["checkpoint"] for p in outs] == ckpts
     assert all(CHECKPOINT_ARG_KEY not in json.loads(p.read_text())["config"] for p in outs)
+
+
+def test_auv_eval_builds_the_env_of_any_composed_current():
+    """auv-eval builds its env from the composed config itself: a sum of currents (lists of dicts) included."""
+    from auv_torchrl.config import compose
+    from auv_torchrl.evaluate import build_env
+
+    cfg = compose(
+        [
+            "current.kind=sum",
+            "current.components=[{kind:uniform,intensity:0.3},{kind:tidal,intensity:0.1}]",
+            "env.camera.size=8",
+        ],
+        config_name="evaluate",
+    )
+    env = build_env(cfg)
+    try:
+        assert env.field.kind == "sum" and len(env.field.components) == 2
+        assert env.reset()[("agents", "observation", "pixels")].shape[-1] == 8
+    finally:
+        env.close()

@@ -116,11 +116,22 @@ def test_wheel_holds_the_configs_the_data_and_the_license(installed):
 def test_auv_eval_runs_from_the_wheel_outside_the_repo(installed, tmp_path):
     out = tmp_path / "los.json"
     args = ["policy=los", "eval.episodes=1", "env.camera.size=16", f"eval.output={out}"]
-    proc = _python(installed, ["-m", "auv_torchrl.evaluate", *args], tmp_path)
+    proc = _python(installed, [str(installed[0] / "bin" / "auv-eval"), *args], tmp_path)  # the console script
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-4000:]
     result = json.loads(out.read_text())
     assert result["policy"] == "los" and result["episodes"] == 1
     assert len(result["per_agent"]) == 3
+
+
+def test_auv_train_and_auv_ocean_run_from_the_wheel(installed, tmp_path):
+    site = installed[0]
+    train = _python(installed, [str(site / "bin" / "auv-train"), "--cfg", "job"], tmp_path)
+    assert train.returncode == 0, train.stderr[-4000:]
+    assert "total_frames:" in train.stdout and "camera:" in train.stdout
+    roms = site / "auv_torchrl" / "ocean" / "data" / "synthetic_scs.nc"
+    ocean = _python(installed, [str(site / "bin" / "auv-ocean"), "info", str(roms)], tmp_path)
+    assert ocean.returncode == 0, ocean.stderr[-4000:]
+    assert "synthetic_scs.nc" in ocean.stdout
 
 
 def test_make_env_composes_from_the_wheel_without_the_extras(installed, tmp_path):

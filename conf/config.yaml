@@ -28,4 +28,3 @@ env:
 # training-time evaluation: a short held-out round every eval.every_frames (auv-eval runs the full 150)
 eval:
   episodes: 10
-  every_frames: 10000

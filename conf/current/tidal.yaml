@@ -1,13 +1,8 @@
-# Spatially uniform M2 + K1 tidal current (docs/OCEAN.md). The ROMS-only keys are roms.yaml's.
+# Spatially uniform M2 + K1 tidal current (docs/OCEAN.md). Every other value (intensity, turbulence, time_scale:
+# the tide's clock) is roms.yaml's.
 defaults:
   - roms
   - _self_
 
 kind: tidal
-intensity: 0.5
-intensity_range: null
 direction_deg: 90.0  # the direction the current flows towards, degrees from east
-time_scale: 60.0  # the tide's clock: ROMS seconds per sim second
-flip_v_prob: 0.0
-turbulence: 0.0
-turbulence_tau_s: 20.0

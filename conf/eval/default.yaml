@@ -7,4 +7,4 @@ episodes: 150          # episodes per evaluation; episode k runs on env seed `se
 seed_offset: 1000000   # keeps evaluation seeds (routes, currents) away from training ones
 output: null           # auv-eval: also write the JSON here (always written to the run dir as eval.json)
 video: false           # auv-eval: episode 0 through the AUVs' cameras, a GIF beside each JSON
-every_frames: 20000    # training: evaluate every this many collected frames
+every_frames: 10000    # training: evaluate every this many collected frames

@@ -1,9 +1,6 @@
+# csv's settings, written by TensorBoard's logger instead
 defaults:
-  - base_logger
+  - csv
   - _self_
 
 backend: tensorboard
-project: auv-torchrl
-group: null  # null: the sweep (multirun) directory name, if any
-mode: offline  # wandb only
-log_every_frames: 1000

@@ -27,7 +27,7 @@
 # RECIPE=per-auv (default) gives the settings above that are not set their values of the per-AUV procedure per
 # intensity: START_MODE=warm START_INTENSITY=0.5 START_FRAMES=240000 FRAMES=100000 SELECT=agent
 # WARMUP_UPDATES=2000 KEEP=3 (docs/RESULTS.md). RECIPE=plain leaves every setting as given: without START_*, one
-# run from scratch per intensity, the sweep of every Table 1 of the default recipe before 2026-12-22's warm one.
+# run from scratch per intensity (the plain sweep of docs/RESULTS.md).
 # Settings: see launch/common.sh. Layout: $SWEEP_DIR/train/i<intensity>_s<seed>/{policy.pt,eval.json,...},
 # $SWEEP_DIR/baselines/<policy>_i<intensity>/eval.json, $SWEEP_DIR/report/ (docs/REPORTING.md).
 # the jobs are independent: two side by side on 2 cores each train about as fast as one alone (a sync run leaves

@@ -27,7 +27,7 @@ _KERNELS = (5, 3, 3, 3, 3)
 _STRIDE = 2
 
 
-def _cnn_kwargs(channels) -> dict:
+def cnn_kwargs(channels) -> dict:
     k = [_KERNELS[min(i, len(_KERNELS) - 1)] for i in range(len(channels))]
     return dict(
         num_cells=list(channels),
@@ -40,19 +40,18 @@ def _cnn_kwargs(channels) -> dict:
 
 def cnn_out_features(image_size: int, channels) -> int:
     size = image_size
-    for kk in _cnn_kwargs(channels)["kernel_sizes"]:
+    for kk in cnn_kwargs(channels)["kernel_sizes"]:
         size = (size + 2 * (kk // 2) - kk) // _STRIDE + 1
     if size < 1:
         raise ValueError(f"camera of {image_size} px is too small for {len(channels)} conv layers")
     return int(channels[-1]) * size * size
 
 
-class _Inputs(nn.Module):
+class Inputs(nn.Module):
     """uint8 pixels -> float in [0, 1]; vectors scaled to O(1) and concatenated.
 
     Position: x, y (metres along a ~100 m route) times `position_scale`, the height z (1 to 6.5 m inside the
-    lost-track band) times `height_scale`: with one scale for all three, z * 0.02 varied by ~0.1 and the
-    network could hardly see the quantity that ends most episodes."""
+    lost-track band) times `height_scale`, so that the height, which ends most episodes, spans O(1) too."""
 
     def __init__(self, position_scale: float, height_scale: float | None = None):
         super().__init__()
@@ -87,9 +86,9 @@ class StackedAgentNet(nn.Module):
         cnn_channels = tuple(cnn_channels or DEFAULT_CNN)
         mlp_cells = tuple(mlp_cells or DEFAULT_MLP)
         self.grouped = grouped  # grouped_forward (False: torchrl's vmapped modules)
-        self.inputs = _Inputs(position_scale, height_scale)
+        self.inputs = Inputs(position_scale, height_scale)
         self.cnn = MultiAgentConvNet(
-            n_agents, centralized=False, share_params=False, in_features=3, **_cnn_kwargs(cnn_channels)
+            n_agents, centralized=False, share_params=False, in_features=3, **cnn_kwargs(cnn_channels)
         )
         feat = cnn_out_features(image_size, cnn_channels)
         self.mlp = MultiAgentMLP(
@@ -171,7 +170,7 @@ def grouped_forward(params, pixels, current, position, pose, n_sets: int = 0) ->
         first = i == 0 and torch.is_grad_enabled() and not x.requires_grad
         conv = _FirstConv.apply if first else _conv
         x = conv(x, weight.reshape(-1, *weight.shape[2:]), bias.reshape(-1), n if i == 0 else n * m)
-        x = F.elu(x, inplace=True)  # conv2d's backward needs its input, ELU's its result: 1.05x
+        x = F.elu(x, inplace=True)  # conv2d's backward needs its input, ELU's its result
     feat = x.reshape(b, n * m, -1)  # each group's [C, H', W'] flattened, as torchrl's SquashDims
 
     vec = _vectors(current, position, pose).reshape(b, n, 1, 9) * params["vec_scale"].reshape(m, 9)

@@ -19,9 +19,9 @@ from auv_torchrl.agents.networks import (
     DEFAULT_CNN,
     DEFAULT_MLP,
     N_ACTIONS,
+    Inputs,
     StackedAgentNet,
-    _cnn_kwargs,
-    _Inputs,
+    cnn_kwargs,
     cnn_out_features,
 )
 from auv_torchrl.agents.sac import (
@@ -66,11 +66,9 @@ class LoopAgentNet(nn.Module):
         super().__init__()
         cnn_channels = tuple(cnn_channels or DEFAULT_CNN)
         mlp_cells = tuple(mlp_cells or DEFAULT_MLP)
-        self.inputs = _Inputs(position_scale, height_scale)
+        self.inputs = Inputs(position_scale, height_scale)
         feat = cnn_out_features(image_size, cnn_channels)
-        self.cnns = nn.ModuleList(
-            ConvNet(in_features=3, **_cnn_kwargs(cnn_channels)) for _ in range(n_agents)
-        )
+        self.cnns = nn.ModuleList(ConvNet(in_features=3, **cnn_kwargs(cnn_channels)) for _ in range(n_agents))
         self.mlps = nn.ModuleList(
             MLP(
                 in_features=feat + 9,

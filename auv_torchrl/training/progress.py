@@ -33,14 +33,14 @@ class PhaseClock:
 
 
 def progress_bar(total: int, initial: int) -> tqdm:
-    """Frames done of `total`; AUV_NO_PROGRESS=1 turns it off."""
+    """Frames done of `total`; TQDM_DISABLE=1 (tqdm's own switch) or AUV_NO_PROGRESS=1 turns it off."""
     return tqdm(
         total=total,
         initial=initial,
         unit="frames",
         dynamic_ncols=True,
         mininterval=1.0,
-        disable=os.environ.get("AUV_NO_PROGRESS") == "1",
+        disable=os.environ.get("AUV_NO_PROGRESS") == "1" or os.environ.get("TQDM_DISABLE") == "1",
     )
 
 

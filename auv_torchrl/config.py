@@ -66,12 +66,12 @@ class CollectorConfig:
     # the chance that a training episode's current has v (north) negated (current.flip_v_prob in the workers
     # only): each outer AUV then also trains on the side the current comes from; evaluation never flips
     flip_current_v: float = MISSING
+    policy_device: str = MISSING  # the collectors' and evaluator's policy copy (cpu | cuda | cuda:N)
 
 
 @dataclass
 class BufferConfig:
     size: int = MISSING  # transitions
-    prefetch: int = MISSING
     compact: bool = MISSING  # store each image once (see auv_torchrl/training/replay.py)
     scratch_dir: str | None = MISSING  # None: <run dir>/replay
 
@@ -104,7 +104,7 @@ class EvalConfig:
 @dataclass
 class TrainConfig:
     seed: int = MISSING
-    device: str = MISSING
+    device: str = MISSING  # the learner's: auto (cuda when available, else cpu) | cpu | cuda | cuda:N
     resume: str | None = MISSING
     init_from: str | None = MISSING  # a fresh run starts from this run's agents (warm start, curriculum)
     env: EnvConfig = MISSING
@@ -171,18 +171,19 @@ def compose(overrides: list[str] | tuple[str, ...] = (), config_name: str = "con
         return hydra_compose(config_name=config_name, overrides=list(overrides))
 
 
-def precheck_overrides(argv: list[str], config_name: str, prog: str) -> None:
-    """Compose a CLI's plain overrides before Hydra runs: a typo or wrong type exits 2 with one line."""
+def precheck_overrides(argv: list[str], config_name: str, prog: str):
+    """Compose a CLI's plain overrides before Hydra runs: a typo or wrong type exits 2 with one line. Returns
+    the composed config (None where Hydra flags leave the composing to Hydra)."""
     import sys
 
     if any(a.startswith("-") for a in argv):
-        return  # Hydra flags (--help, --cfg, -m, ...): Hydra handles those itself
+        return None  # Hydra flags (--help, --cfg, -m, ...): Hydra handles those itself
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
     overrides = [a for a in argv if not a.startswith(("hydra.", "hydra/", "+hydra", "~hydra"))]
     try:
-        compose(overrides, config_name=config_name)
+        return compose(overrides, config_name=config_name)
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
         cause = f" ({exc.__cause__})" if exc.__cause__ is not None else ""
         print(f"{prog}: error: {exc}{cause}", file=sys.stderr)

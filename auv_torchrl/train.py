@@ -94,9 +94,18 @@ def _app(cfg: DictConfig) -> None:
 
 
 def _precheck(argv: list[str]) -> None:
+    """Overrides that do not compose, or a device this machine lacks: exit 2 with one line, before Hydra makes
+    the run dir."""
     from auv_torchrl.config import precheck_overrides
+    from auv_torchrl.training.validate import check_devices
 
-    precheck_overrides(argv, "config", "auv-train")
+    cfg = precheck_overrides(argv, "config", "auv-train")
+    try:
+        if cfg is not None:
+            check_devices(cfg)
+    except AUVTorchRLError as exc:
+        print(f"auv-train: error: {exc}", file=sys.stderr, flush=True)
+        sys.exit(2)
 
 
 def main() -> None:

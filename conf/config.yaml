@@ -15,7 +15,7 @@ defaults:
   - override hydra/help: train
 
 seed: 0
-device: cpu
+device: auto     # the learner's device: cuda when available, else cpu (docs/TRAINING.md, Device)
 resume: null     # a run dir: continue it from its last checkpoint
 init_from: null  # a run dir: a fresh run starting from its agents (warm start, curriculum)
 

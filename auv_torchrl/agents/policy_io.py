@@ -34,8 +34,10 @@ class GreedyPolicy(TensorDictModuleBase):
 
 
 def save_policy(path: str | Path, actor, spec: NetSpec, meta: dict | None = None) -> Path:
-    """Write atomically (temp file + rename) the actor weights and everything needed to rebuild them."""
-    payload = {"format": FORMAT, "spec": asdict(spec), "state_dict": actor.state_dict(), "meta": meta or {}}
+    """Write atomically (temp file + rename) the actor weights, on the CPU whatever device trained them (the file
+    loads on a CPU-only machine), and everything needed to rebuild them."""
+    state = {k: v.cpu() for k, v in actor.state_dict().items()}
+    payload = {"format": FORMAT, "spec": asdict(spec), "state_dict": state, "meta": meta or {}}
     return _write_payload(path, payload)
 
 

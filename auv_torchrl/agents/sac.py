@@ -11,6 +11,7 @@ clipping, which would couple the agents).
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 
@@ -81,6 +82,19 @@ def make_actor(net: nn.Module) -> ProbabilisticActor:
     )
 
 
+def policy_copy(actor: nn.Module, device: torch.device | str) -> nn.Module:
+    """A copy of `actor` on `device` for the collectors and the evaluator (`sync_policy` refreshes it)."""
+    return copy.deepcopy(actor).to(device)
+
+
+def sync_policy(policy: nn.Module, actor: nn.Module) -> TensorDictBase:
+    """Copy the learner's `actor` weights into `policy` (its `policy_copy`, on another device) in place; return
+    the copy's weights, for the collector's `update_policy_weights_`."""
+    weights = TensorDict.from_module(policy).data
+    weights.update_(TensorDict.from_module(actor).data)
+    return weights
+
+
 def make_qvalue(net: nn.Module) -> TensorDictModule:
     return TensorDictModule(net, in_keys=OBS_KEYS, out_keys=[LOSS_KEYS["action_value"]])
 
@@ -90,8 +104,9 @@ class PerAgentDiscreteSACLoss(DiscreteSACLoss):
 
     def __init__(self, *args, n_agents: int, alpha_init: float, **kwargs):
         super().__init__(*args, alpha_init=alpha_init, **kwargs)
+        device = self.log_alpha.device
         del self.log_alpha
-        self.log_alpha = nn.Parameter(torch.full((n_agents, 1), math.log(alpha_init)))
+        self.log_alpha = nn.Parameter(torch.full((n_agents, 1), math.log(alpha_init), device=device))
 
     def _make_vmap(self):
         """Both critics as one grouped computation over their stacked parameters (`grouped_forward`) where
@@ -189,7 +204,8 @@ def masked_agent_mean(x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
 
 
 class SACAgents(nn.Module):
-    """Three AUV agents (actors, twin critics, targets, temperatures) and their optimizers."""
+    """Three AUV agents (actors, twin critics, targets, temperatures) and their optimizers, all on `device`
+    (the networks are initialised on the CPU and then moved, so a seed gives the same weights on any device)."""
 
     def __init__(
         self,
@@ -203,9 +219,11 @@ class SACAgents(nn.Module):
         min_alpha: float | None = 1e-4,
         max_alpha: float | None = None,
         front_bias: float = 0.0,
+        device: torch.device | str = "cpu",
     ):
         super().__init__()
         self.spec = spec
+        self.device = torch.device(device)
         target_entropy = default_target_entropy() if target_entropy is None else float(target_entropy)
         net = spec.make()
         if front_bias:
@@ -213,10 +231,10 @@ class SACAgents(nn.Module):
             # progress) instead of a uniform draw whose up/down/left/right walk leaves the band in ~11 steps
             with torch.no_grad():
                 net.mlp.params[max(net.mlp.params.keys(), key=int)]["bias"][:, FRONT] += front_bias
-        self.actor = make_actor(net)
+        self.actor = make_actor(net.to(self.device))
         self.loss = make_loss(
             self.actor,
-            make_qvalue(spec.make()),
+            make_qvalue(spec.make().to(self.device)),
             n_agents=spec.n_agents,
             per_agent_alpha=True,
             gamma=gamma,
@@ -225,6 +243,7 @@ class SACAgents(nn.Module):
             min_alpha=min_alpha,
             max_alpha=max_alpha,
         )
+        self.loss.to(self.device)  # temperatures and target critics too, before the optimizers see them
         self.target_updater = SoftUpdate(self.loss, tau=tau)
         self.optim_actor = torch.optim.Adam(self.loss.actor_network_params.parameters(), lr=lr)
         self.optim_critic = torch.optim.Adam(self.loss.qvalue_network_params.parameters(), lr=lr)

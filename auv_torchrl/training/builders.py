@@ -24,7 +24,7 @@ def net_spec(cfg: DictConfig) -> NetSpec:
     )
 
 
-def make_agents(cfg: DictConfig) -> SACAgents:
+def make_agents(cfg: DictConfig, device="cpu") -> SACAgents:
     a = cfg.algo
     return SACAgents(
         net_spec(cfg),
@@ -36,6 +36,7 @@ def make_agents(cfg: DictConfig) -> SACAgents:
         min_alpha=a.min_alpha,
         max_alpha=a.max_alpha,
         front_bias=float(a.get("front_bias", 0.0)),
+        device=device,
     )
 
 

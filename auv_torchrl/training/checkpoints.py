@@ -49,7 +49,7 @@ def make_checkpointer(
     )
     if resume_path is not None:
         try:
-            runner.restore()
+            runner.restore(map_location=agents.device)
         except Exception as exc:
             raise CheckpointError(f"cannot restore checkpoint {runner.resume_path}: {exc}") from None
         runner.rotation.directory = ckpt_dir  # keep saving in this run's checkpoints/
@@ -83,7 +83,7 @@ def load_agents(agents, path: str | Path) -> Path:
     CheckpointError names a missing, unreadable or ill-fitting one (callers prefix the key that asked)."""
     ckpt = resolve_resume(path)
     try:
-        state = Checkpoint.read_component(ckpt, "agents")
+        state = Checkpoint.read_component(ckpt, "agents", map_location="cpu")  # load_state_dict moves it
     except Exception as exc:
         raise CheckpointError(f"cannot read the agents of {ckpt}: {exc}") from None
     try:

@@ -14,6 +14,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from auv_torchrl.agents.policy_io import save_policy
+from auv_torchrl.agents.sac import policy_copy, sync_policy
 from auv_torchrl.training.builders import (
     make_agents,
     make_evaluator,
@@ -34,7 +35,7 @@ from auv_torchrl.training.progress import (
     write_json,
 )
 from auv_torchrl.training.replay import CompactReplay
-from auv_torchrl.training.validate import check_config
+from auv_torchrl.training.validate import check_config, resolve_device
 from auv_torchrl.training.workers import WorkerDied, WorkerWatch, pid_alive, worker_error
 
 
@@ -46,7 +47,10 @@ def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None =
 class Experiment:
     """One training job. The setup steps run in this order, which fixes what consumes the RNG when: the seed,
     the networks (and `init_from`), the run dir, the replay, the logger, the checkpoints (a resume restores the
-    RNG here), the evaluator; the collector starts in `run()`."""
+    RNG here), the collectors' policy, the evaluator; the collector starts in `run()`.
+
+    The agents, their optimizers and the sampled batches live on `device`; the replay's storage, the collectors
+    and the evaluator on the CPU (their policy on collector.policy_device)."""
 
     def __init__(self, cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None = None):
         self.cfg = cfg
@@ -57,16 +61,22 @@ class Experiment:
         self._setup_replay()
         self._setup_logger()
         self._setup_checkpointing()
+        self._setup_policy()
         self.evaluator = make_evaluator(cfg, self.cfg_container, self.run_dir)
 
     def _setup_process(self) -> None:
         check_config(self.cfg)
+        self.device, how = resolve_device("device", self.cfg.device)
+        self.policy_device, _ = resolve_device(
+            "collector.policy_device", self.cfg.collector.policy_device, allow_auto=False
+        )
+        print(f"auv-train: device {self.device} ({how}), collector policy {self.policy_device}", flush=True)
         torch.set_num_threads(int(self.cfg.collector.torch_threads))
         retain_freed_memory()  # no page faults on each update's re-allocated activations (training/memory.py)
         torch.manual_seed(int(self.cfg.seed))
 
     def _setup_agents(self) -> None:
-        self.agents = make_agents(self.cfg)
+        self.agents = make_agents(self.cfg, self.device)
         self.spec = net_spec(self.cfg)
         # init_from: before the run dir exists, so a bad one leaves nothing
         if self.resume_path is None and self.cfg.get("init_from"):
@@ -84,7 +94,11 @@ class Experiment:
         if scratch.exists():  # a killed process's memmaps: the checkpoint holds the buffer to restore
             shutil.rmtree(scratch)
         self.replay = CompactReplay(
-            int(buf.size), int(self.cfg.algo.batch_size), scratch, compact=bool(buf.compact)
+            int(buf.size),
+            int(self.cfg.algo.batch_size),
+            scratch,
+            compact=bool(buf.compact),
+            device=self.device,
         )
 
     def _setup_logger(self) -> None:
@@ -103,6 +117,12 @@ class Experiment:
             self.run_dir / "checkpoints",
             self.resume_path,
         )
+
+    def _setup_policy(self) -> None:
+        """The actor that the collectors and the evaluator run: the learner's own (shared weights) where
+        collector.policy_device is the learner's device, else a copy there that `_update` refreshes."""
+        actor = self.agents.actor
+        self.policy = actor if self.policy_device == self.device else policy_copy(actor, self.policy_device)
 
     def run(self) -> dict:
         """Collect until collector.total_frames, then the final evaluation, checkpoint and policy.pt."""
@@ -142,7 +162,7 @@ class Experiment:
 
     def _start_collector(self) -> None:
         self.collector, self._it, self.pids = start_collector(
-            self.cfg, self.agents.actor, self.cfg_container, self.state["frames"]
+            self.cfg, self.policy, self.cfg_container, self.state["frames"]
         )
 
     def _collect(self):
@@ -178,7 +198,8 @@ class Experiment:
 
     def _update(self) -> None:
         """algo.updates_per_batch SAC updates (the first algo.critic_warmup_updates of the run train the critics
-        only), then the new policy to the workers."""
+        only), then the new policy to the workers (the learner's actor itself, or its weights copied into the
+        collectors' policy on collector.policy_device and sent with torchrl's weight sync)."""
         warmup = int(self.cfg.algo.critic_warmup_updates)
         for _ in range(int(self.cfg.algo.updates_per_batch)):
             sample = self.replay.sample()
@@ -188,9 +209,10 @@ class Experiment:
             self.clock.lap("update")
         if not all(pid_alive(p) for p in self.pids):  # the weight update would wait 60 s for its ack
             raise worker_error(self.pids, RuntimeError("a worker died during the updates"))
+        weights = None if self.policy is self.agents.actor else sync_policy(self.policy, self.agents.actor)
         try:
             with self.watch.armed():
-                self.collector.update_policy_weights_()
+                self.collector.update_policy_weights_(weights)
         except WorkerDied as exc:
             raise worker_error(self.pids, exc) from None
         self.clock.lap("weights")
@@ -204,7 +226,7 @@ class Experiment:
             log_eval(self.logger, res)
             self.state["last_eval"] = res["mean_success_rate"]
         frames = self.state["frames"]
-        if frames >= self.next_eval and self.evaluator.trigger(self.agents.actor, frames):
+        if frames >= self.next_eval and self.evaluator.trigger(self.policy, frames):
             self.next_eval += int(self.cfg.eval.every_frames)
         self.clock.lap("eval")
 
@@ -223,6 +245,7 @@ class Experiment:
             "frames": state["frames"],
             "updates": state["updates"],
             "frames_per_s": round(fps, 2),
+            "device": str(self.device),
             "collector_pids": self.pids,
             "seconds": {k: round(v, 2) for k, v in self.clock.seconds.items()},
         }
@@ -243,7 +266,7 @@ class Experiment:
             if res is not None:
                 log_eval(self.logger, res)
         final = None
-        if self.evaluator.trigger(self.agents.actor, self.state["frames"]):
+        if self.evaluator.trigger(self.policy, self.state["frames"]):
             final = self.evaluator.wait(timeout=3600)
             if final is not None:
                 log_eval(self.logger, final)
@@ -254,12 +277,18 @@ class Experiment:
         state = self.state
         final = self._final_eval()
         self.runner.save(state["frames"], force=True)
-        meta = {"frames": state["frames"], "updates": state["updates"], "env": self.cfg_container["env"]}
+        meta = {
+            "frames": state["frames"],
+            "updates": state["updates"],
+            "device": str(self.device),
+            "env": self.cfg_container["env"],
+        }
         save_policy(self.run_dir / "policy.pt", self.agents.actor, self.spec, meta=meta)
         summary = {
             "frames": state["frames"],
             "updates": state["updates"],
             "final_eval": final,
+            "device": str(self.device),
             "run_dir": str(self.run_dir),
         }
         write_json(self.run_dir / "summary.json", summary)

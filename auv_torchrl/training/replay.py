@@ -7,7 +7,8 @@ transition's next pixels (marked invalid, never sampled). The next pixels of a s
 slot i + 1 (mod capacity). The writer is round-robin, so the slot before the write cursor is always the tail of
 the newest segment and overwriting never separates a valid slot from its successor.
 
-Pixels stay uint8 in storage and in the sampled batch; the networks cast them to float / 255.
+Pixels stay uint8 in storage and in the sampled batch; the networks cast them to float / 255. The storage is a
+CPU memmap whatever the learner's device; a batch sampled for a CUDA learner goes there through pinned memory.
 """
 
 from __future__ import annotations
@@ -75,9 +76,15 @@ class CompactReplay:
     """Replay of transitions without duplicated images; `sample()` returns obs and next obs pixels."""
 
     def __init__(
-        self, size: int, batch_size: int, scratch_dir: str | Path | None = None, compact: bool = True
+        self,
+        size: int,
+        batch_size: int,
+        scratch_dir: str | Path | None = None,
+        compact: bool = True,
+        device: torch.device | str = "cpu",
     ):
         self.compact = compact
+        self.device = torch.device(device)
         self.storage = LazyMemmapStorage(size, scratch_dir=None if scratch_dir is None else str(scratch_dir))
         self.batch_size = batch_size
         kw = {"sampler": ValidSampler()} if compact else {}
@@ -99,6 +106,8 @@ class CompactReplay:
         if self.compact:
             succ = (data.get("index").reshape(-1) + 1) % self.storage.max_size
             data.set(NEXT_PIX, torch.as_tensor(self.storage._storage.get(PIX)[succ]).clone())
+        if self.device.type == "cuda":
+            data = data.pin_memory().to(self.device, non_blocking=True)
         return data
 
     def bytes_per_transition(self) -> float:

@@ -2,15 +2,47 @@
 
 from __future__ import annotations
 
+import re
+
+import torch
 from omegaconf import DictConfig
 
 from auv_torchrl.errors import ConfigError
 
 LOGGERS = ("csv", "wandb", "tensorboard")
+DEVICE = re.compile(r"cpu|cuda(:\d+)?")
+
+
+def resolve_device(key: str, name: str, allow_auto: bool = True) -> tuple[torch.device, str]:
+    """The torch device that setting `key`=`name` asks for (auto: cuda when torch.cuda.is_available(), else
+    cpu) and how it was chosen ("auto: ..." or "KEY=NAME"); ConfigError naming the setting for an unknown
+    string or a GPU this machine lacks."""
+    if allow_auto and name == "auto":
+        if torch.cuda.is_available():
+            return torch.device("cuda"), "auto: CUDA available"
+        return torch.device("cpu"), "auto: no CUDA available"
+    choices = "auto | cpu | cuda | cuda:N" if allow_auto else "cpu | cuda | cuda:N"
+    if not isinstance(name, str) or DEVICE.fullmatch(name) is None:
+        raise ConfigError(f"{key} must be {choices}, got {name!r}")
+    device = torch.device(name)
+    if device.type == "cuda":
+        if not torch.cuda.is_available():
+            instead = f"{key}=cpu" + (" or auto" if allow_auto else "")
+            raise ConfigError(f"{key}={name}: CUDA is not available on this machine (use {instead})")
+        if device.index is not None and device.index >= torch.cuda.device_count():
+            raise ConfigError(f"{key}={name}: this machine has {torch.cuda.device_count()} CUDA device(s)")
+    return device, f"{key}={name}"
+
+
+def check_devices(cfg: DictConfig) -> None:
+    """ConfigError where `device` or `collector.policy_device` names no device of this machine."""
+    resolve_device("device", cfg.device)
+    resolve_device("collector.policy_device", cfg.collector.policy_device, allow_auto=False)
 
 
 def check_config(cfg: DictConfig) -> None:
     """Raise ConfigError naming the first incompatible setting."""
+    check_devices(cfg)
     c, a, b, e, k = cfg.collector, cfg.algo, cfg.buffer, cfg.eval, cfg.checkpoint
     checks = [
         (c.num_workers >= 1, f"collector.num_workers must be >= 1, got {c.num_workers}"),

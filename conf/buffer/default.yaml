@@ -4,5 +4,4 @@ defaults:
 
 size: 140000  # the whole default run fits: nothing is overwritten
 compact: true
-prefetch: 0
 scratch_dir: null  # null: <run dir>/replay

@@ -13,3 +13,5 @@ start_intensity: null
 start_frames: 0
 # the chance that a training episode's current has its north component negated (evaluation never flips)
 flip_current_v: 0.5
+# the collectors' and the evaluator's copy of the actor; the learner's weights reach it after each round of updates
+policy_device: cpu

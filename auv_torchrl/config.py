@@ -67,6 +67,18 @@ class CollectorConfig:
     # only): each outer AUV then also trains on the side the current comes from; evaluation never flips
     flip_current_v: float = MISSING
     policy_device: str = MISSING  # the collectors' and evaluator's policy copy (cpu | cuda | cuda:N)
+    backend: str = (
+        MISSING  # local: the collectors above, in this machine's processes; ray: torchrl's RayCollector
+    )
+    envs_per_worker: int = MISSING  # backend=ray: envs in each remote collector
+
+
+@dataclass
+class RayConfig:
+    address: str | None = (
+        MISSING  # None: a private local Ray instance for the run; auto or HOST:PORT: a cluster
+    )
+    num_cpus_per_worker: float = MISSING  # CPUs Ray reserves for each remote collector
 
 
 @dataclass
@@ -112,6 +124,7 @@ class TrainConfig:
     algo: AlgoConfig = MISSING
     model: ModelConfig = MISSING
     collector: CollectorConfig = MISSING
+    ray: RayConfig = MISSING
     buffer: BufferConfig = MISSING
     eval: EvalConfig = MISSING
     logger: LoggerConfig = MISSING
@@ -136,6 +149,7 @@ _GROUPS = {
     "algo": AlgoConfig,
     "model": ModelConfig,
     "collector": CollectorConfig,
+    "ray": RayConfig,
     "buffer": BufferConfig,
     "eval": EvalConfig,
     "logger": LoggerConfig,

@@ -7,6 +7,7 @@ defaults:
   - algo: discrete_sac
   - model: default
   - collector: default
+  - ray: default
   - buffer: default
   - eval: default
   - logger: csv

@@ -57,6 +57,10 @@ def collector_stage(cfg: DictConfig, cfg_container: dict, frames_done: int) -> t
 
 def make_collector(cfg: DictConfig, actor, cfg_container: dict, frames_done: int):
     c = cfg.collector
+    if c.backend == "ray":
+        from auv_torchrl.training.ray_collector import make_ray_collector
+
+        return make_ray_collector(cfg, actor, cfg_container, frames_done)
     cfg_container, until = collector_stage(cfg, cfg_container, frames_done)
     remaining = max(until - frames_done, int(c.frames_per_batch))
     random_left = max(int(cfg.algo.init_random_frames) - frames_done, 0)
@@ -88,9 +92,11 @@ def start_collector(cfg: DictConfig, actor, cfg_container: dict, frames_done: in
 
 
 def shutdown_collector(collector) -> None:
+    """Stop the collector's workers; a RayCollector also stops the private Ray instance it started (its
+    ray.address=null), and only disconnects from a cluster it joined."""
     if isinstance(collector, MultiCollector):
         collector.shutdown(raise_on_error=False)
-    else:
+    else:  # Collector; or AUVRayCollector (training/ray_collector.py)
         collector.shutdown()
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import re
 
 import torch
@@ -10,6 +11,7 @@ from omegaconf import DictConfig
 from auv_torchrl.errors import ConfigError
 
 LOGGERS = ("csv", "wandb", "tensorboard")
+BACKENDS = ("local", "ray")
 DEVICE = re.compile(r"cpu|cuda(:\d+)?")
 
 
@@ -108,3 +110,34 @@ def check_config(cfg: DictConfig) -> None:
     for ok, msg in checks:
         if not ok:
             raise ConfigError(msg)
+    check_ray(cfg)
+
+
+def check_ray(cfg: DictConfig) -> None:
+    """collector.backend and, with backend=ray, the ray group, ray itself and the camera."""
+    c = cfg.collector
+    if c.backend not in BACKENDS:
+        raise ConfigError(f"collector.backend must be one of {BACKENDS}, got {c.backend!r}")
+    if c.envs_per_worker < 1:
+        raise ConfigError(f"collector.envs_per_worker must be >= 1, got {c.envs_per_worker}")
+    if c.backend == "local":
+        if c.envs_per_worker != 1:
+            raise ConfigError(
+                "collector.envs_per_worker applies to collector.backend=ray (local: one env a worker)"
+            )
+        return
+    if importlib.util.find_spec("ray") is None:
+        raise ConfigError('collector.backend=ray needs ray: pip install "auv-torchrl[ray]"')
+    if cfg.env.camera.backend != "raycast":
+        raise ConfigError(
+            "collector.backend=ray needs env.camera.backend=raycast: the OpenGL camera's EGL context cannot be "
+            f"made current in a Ray actor's thread (got env.camera.backend={cfg.env.camera.backend})"
+        )
+    per_collector = c.frames_per_batch // c.num_workers if c.sync else c.frames_per_batch
+    if per_collector % c.envs_per_worker:
+        raise ConfigError(
+            f"collector.frames_per_batch={c.frames_per_batch} must split evenly over collector.num_workers="
+            f"{c.num_workers} collectors of collector.envs_per_worker={c.envs_per_worker} envs"
+        )
+    if cfg.ray.num_cpus_per_worker <= 0:
+        raise ConfigError(f"ray.num_cpus_per_worker must be > 0, got {cfg.ray.num_cpus_per_worker}")

@@ -9,6 +9,13 @@ from contextlib import contextmanager
 
 from auv_torchrl.errors import WorkerError
 
+# ray.exceptions' names for a dead actor or its worker process (matched by name: ray is an optional extra)
+RAY_ACTOR_DEATHS = ("RayActorError", "WorkerCrashedError")
+
+
+def _first_line(exc: BaseException) -> str:
+    return next((line.strip() for line in str(exc).splitlines() if line.strip()), "")
+
 
 class WorkerDied(RuntimeError):
     """Raised in the main thread by `WorkerWatch` when a worker dies during an armed wait."""
@@ -23,6 +30,11 @@ def pid_alive(pid: int) -> bool:
 
 
 def worker_error(pids: list[int], exc: BaseException) -> WorkerError:
+    """One line naming the dead workers: local worker pids that are gone, or a Ray actor that died."""
+    if any(cls.__name__ in RAY_ACTOR_DEATHS for cls in type(exc).__mro__):
+        return WorkerError(
+            f"a Ray collector actor died; training stopped ({type(exc).__name__}: {_first_line(exc)})"
+        )
     dead = [(i, pid) for i, pid in enumerate(pids) if not pid_alive(pid)]
     if dead:
         names = ", ".join(f"collector worker {i} (pid {pid})" for i, pid in dead)

@@ -15,3 +15,7 @@ start_frames: 0
 flip_current_v: 0.5
 # the collectors' and the evaluator's copy of the actor; the learner's weights reach it after each round of updates
 policy_device: cpu
+# local: Collector / MultiSyncCollector / MultiAsyncCollector here; ray: torchrl's RayCollector, num_workers
+# remote collectors with envs_per_worker envs each (the ray group: ray.address, ray.num_cpus_per_worker)
+backend: local
+envs_per_worker: 1

@@ -26,3 +26,14 @@ def test_bench_writes_the_table_and_json(tmp_path, capsys):
     assert goal["meets_goal"] == (goal["torchrl_steps_per_s"] >= 1000) and goal["torchrl_steps_per_s"] > 0
     assert "env_goal.meets_goal" in table and "replay." in table
     assert not list(tmp_path.glob("*.tmp"))  # written whole
+
+
+def test_scaling_runs_only_when_named_and_reports_local_collectors_and_updates():
+    """`auv-bench` alone leaves out the scaling section (it starts Ray); its local half measures for real."""
+    from auv_torchrl.bench.cli import ON_REQUEST, SECTIONS
+    from auv_torchrl.bench.scaling import bench_scaling
+
+    assert "scaling" in SECTIONS and "scaling" in ON_REQUEST
+    res = bench_scaling(frames=100, workers=(1,), batches=(4,), reps=1, ray=False)
+    assert res["local_1_frames_per_s"] > 0 and res["update_cpu_batch4_ms"] > 0
+    assert (res.get("cuda") == "not available") == (not torch.cuda.is_available())

@@ -27,7 +27,10 @@ SECTIONS = {
     "sac_update": ("auv_torchrl.bench.training", "bench_sac_update", {}),
     "collector": ("auv_torchrl.bench.training", "bench_collector", {}),
     "replay": ("auv_torchrl.bench.training", "bench_replay_bytes", {}),
+    "scaling": ("auv_torchrl.bench.scaling", "bench_scaling", {"frames": 300, "reps": 2}),
 }
+# run only when named (--only): scaling starts a Ray instance (docs/SCALING.md)
+ON_REQUEST = ("scaling",)
 
 
 def machine() -> dict:
@@ -100,7 +103,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--json", type=Path, help="write all figures and the machine to this JSON file")
     args = p.parse_args(argv)
     results = {"machine": machine()}
-    for name in args.only or SECTIONS:
+    for name in args.only or [n for n in SECTIONS if n not in ON_REQUEST]:
         print(f"[auv-bench] {name} ...", file=sys.stderr, flush=True)
         results[name] = run_section(name, args.quick)
     print(format_table(results))

@@ -153,7 +153,7 @@ def grouped_forward(params, pixels, current, position, pose, n_sets: int = 0) ->
     Returns [*S, *B, N, out]. Each conv layer is one `conv2d` with a group per (agent, set), channels-last
     (oneDNN's NCHW grouped path is several times slower); the first layer's groups are the agents, whose
     pixels all sets share. Vmapping the torchrl modules instead moves the vmapped dims around each op and
-    copies the pixels per critic (docs/PERFORMANCE.md). Same values within float tolerance (tested)."""
+    copies the pixels per critic (docs/TRAINING.md, measurements). Same values within float tolerance (tested)."""
     n, lead = pixels.shape[-4], pixels.shape[:-4]
     convs, linears = _layers(params["cnn"]), _layers(params["mlp"])
     sets = convs[0][0].shape[:n_sets]
@@ -233,7 +233,7 @@ def agents_channels_last(pixels: torch.Tensor) -> torch.Tensor:
 
     vmap runs the N agents' convolutions as one convolution with groups=N over N*C channels; laid out
     channels-last over those N*C channels, oneDNN takes its fast grouped path instead of the NCHW one
-    (docs/PERFORMANCE.md). Later layers inherit the layout from their inputs."""
+    (docs/TRAINING.md, measurements). Later layers inherit the layout from their inputs."""
     if pixels.dim() < 4:
         return pixels
     lead = pixels.shape[:-4]

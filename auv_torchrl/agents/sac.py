@@ -111,8 +111,7 @@ class PerAgentDiscreteSACLoss(DiscreteSACLoss):
     def _make_vmap(self):
         """Both critics as one grouped computation over their stacked parameters (`grouped_forward`) where
         torchrl vmaps the critic module over them, unless the critic is `grouped=False`: same values within
-        float tolerance (tested); with the actor's grouped forward, 1.03-1.12x on the whole update
-        (docs/PERFORMANCE.md)."""
+        float tolerance (tested; its speed: docs/TRAINING.md, measurements)."""
         super()._make_vmap()
         self._vmapped_qvalues = self._vmap_qnetworkN0
         self._vmap_qnetworkN0 = self._qvalues
@@ -140,8 +139,7 @@ class PerAgentDiscreteSACLoss(DiscreteSACLoss):
         Its qvalue_loss runs both critics on the observations; its actor_loss runs them again on the same
         tensors with detached copies of the same parameters, for values it uses as constants. Here that second
         call returns the first call's values, detached: the same numbers (the losses, gradients and parameters
-        are bit-identical, tested), 2 of the update's 8 network passes fewer (1.14x at batch 64,
-        docs/PERFORMANCE.md)."""
+        are bit-identical, tested), 2 of the update's 8 network passes fewer (docs/TRAINING.md, measurements)."""
         vmapped = self._vmap_qnetworkN0
         online, detached = self.qvalue_network_params, self._cached_detached_qvalue_params
         in_keys = self.qvalue_network.in_keys

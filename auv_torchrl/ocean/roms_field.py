@@ -281,7 +281,7 @@ def _query_few(points, k, f0, f1, grid_map, grid, pairs, ready, out):
     time a query meets it, `_fill_pair`: an episode meets a few of its ~18k rows). grid_map: (ox, oy, ix, iy, iz,
     ln z0, z0).
     The same operations in the same order as the plain-Python loop this replaced, and the same BLAS dot as its
-    numpy matmul, so the simulator's states are bit-identical to that loop's (docs/PERFORMANCE.md)."""
+    numpy matmul, so the simulator's states are bit-identical to that loop's (docs/TRAINING.md, measurements)."""
     ox, oy, ix, iy = grid_map[0], grid_map[1], grid_map[2], grid_map[3]
     iz, lz0, z0 = grid_map[4], grid_map[5], grid_map[6]
     mx, mz, sy = NXY - 1.0, NZ - 1.0, NXY * NXY

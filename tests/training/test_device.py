@@ -1,7 +1,6 @@
 """`device` and `collector.policy_device`: the learner's device is resolved, checked and recorded; the collectors'
 copy of the actor gets the learner's weights through torchrl's weight sync."""
 
-import json
 import re
 
 import pytest
@@ -52,21 +51,6 @@ def test_unknown_or_absent_devices_are_named(override, named):
 
 
 @pytest.mark.skipif(torch.cuda.is_available(), reason="this machine has CUDA")
-def test_auto_resolves_to_cpu_and_the_run_records_it(tmp_path):
-    from auv_torchrl.agents.policy_io import read_policy_file
-
-    run_dir = tmp_path / "run"
-    proc = run_train(["env.camera.size=16", "env.max_steps=40", *ONE_WORKER], run_dir)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "auv-train: device cpu (auto: no CUDA available), collector policy cpu" in proc.stdout.splitlines()
-    assert OmegaConf.load(run_dir / "config.yaml").device == "auto"
-    for name in ("progress.json", "summary.json"):
-        assert json.loads((run_dir / name).read_text())["device"] == "cpu", name
-    payload = read_policy_file(run_dir)
-    assert payload["meta"]["device"] == "cpu"
-    assert {v.device.type for v in payload["state_dict"].values()} == {"cpu"}
-
-
 def _front_biased(actor) -> None:
     """The learner's actor after "training": every AUV moves front (a +50 logit)."""
     weights = TensorDict.from_module(actor)

@@ -47,6 +47,22 @@ def test_tiny_run_leaves_policy_metrics_eval_and_checkpoints(tiny_run):
     assert list((run_dir / "logs").rglob("seconds/update.csv")), "phase times not logged"
 
 
+def test_tiny_run_resolves_device_auto_to_cpu_and_records_it(tiny_run):
+    """device=auto (the default) is cpu on a machine without CUDA: printed, and recorded with the run."""
+    from omegaconf import OmegaConf
+
+    from auv_torchrl.agents.policy_io import read_policy_file
+
+    run_dir, proc = tiny_run
+    assert "auv-train: device cpu (auto: no CUDA available), collector policy cpu" in proc.stdout.splitlines()
+    assert OmegaConf.load(run_dir / "config.yaml").device == "auto"
+    for name in ("progress.json", "summary.json"):
+        assert json.loads((run_dir / name).read_text())["device"] == "cpu", name
+    payload = read_policy_file(run_dir)
+    assert payload["meta"]["device"] == "cpu"
+    assert {v.device.type for v in payload["state_dict"].values()} == {"cpu"}
+
+
 def test_async_collector_trains(tmp_path):
     """collector.sync=false: two MultiAsyncCollector workers, their batches in the compact replay, updates."""
     run_dir = tmp_path / "run"

@@ -14,44 +14,12 @@ import time
 import torch
 
 from auv_torchrl.bench.reference import fake_batch
-
-
-def _frames_per_s(backend: str, workers: int, frames: int, size: int) -> float:
-    """Frames/s of one collector of the training's own kind after two warm-up batches."""
-    from omegaconf import OmegaConf
-
-    from auv_torchrl.config import compose
-    from auv_torchrl.training.builders import make_agents, make_collector, shutdown_collector
-
-    cfg = compose(
-        [
-            f"env.camera.size={size}",
-            "env.camera.backend=raycast",
-            f"collector.backend={backend}",
-            f"collector.num_workers={workers}",
-            "collector.frames_per_batch=100",
-            f"collector.total_frames={frames + 200}",
-            "algo.init_random_frames=0",
-        ]
-    )
-    agents = make_agents(cfg)
-    coll = make_collector(cfg, agents.actor, OmegaConf.to_container(cfg, resolve=True), 0)
-    try:
-        it = iter(coll)
-        next(it)
-        next(it)  # workers started, first episodes running
-        t0, n = time.perf_counter(), 0
-        while n < frames:
-            n += next(it).numel()
-        return round(n / (time.perf_counter() - t0), 1)
-    finally:
-        shutdown_collector(coll)
+from auv_torchrl.bench.training import HP, collector_frames_per_s
 
 
 def _update_ms(device: str, batch: int, size: int, reps: int) -> float:
     """Median ms of one stacked SAC update of the three agents on `device` (the batch already there)."""
     from auv_torchrl.agents.sac import NetSpec, SACAgents
-    from auv_torchrl.bench.training import HP
 
     agents = SACAgents(NetSpec(image_size=size), **HP, device=device)
     td = fake_batch(batch, size=size, done_at=tuple(range(9, batch, 40))).to(device)
@@ -82,7 +50,9 @@ def bench_scaling(
     for backend in ("local", "ray") if ray else ("local",):
         for w in workers:
             try:
-                out[f"{backend}_{w}_frames_per_s"] = _frames_per_s(backend, w, frames, size)
+                out[f"{backend}_{w}_frames_per_s"] = collector_frames_per_s(
+                    frames, size, w, "env.camera.backend=raycast", f"collector.backend={backend}"
+                )
             except Exception as exc:  # one backend failing must not hide the others' figures
                 out[f"{backend}_{w}_frames_per_s"] = f"error: {type(exc).__name__}: {exc}"
     return out

@@ -96,37 +96,44 @@ def update_scaling(rows: dict[int, dict[str, float]]) -> dict:
     return out
 
 
-def bench_collector(frames: int = 600, size: int = 32, workers=(1, 2)) -> dict:
-    """Collection frames/s (env steps of all AUVs) with the training actor, 1 worker vs 2 workers."""
+def collector_frames_per_s(frames: int, size: int, workers: int, *overrides: str) -> float:
+    """Frames/s of the training's own collector (training.builders.make_collector) with the training actor,
+    after two warm-up batches; `overrides` pick e.g. the camera or the collector backend."""
     from omegaconf import OmegaConf
 
     from auv_torchrl.config import compose
-    from auv_torchrl.training.builders import make_agents, make_collector
+    from auv_torchrl.training.builders import make_agents, make_collector, shutdown_collector
 
+    cfg = compose(
+        [
+            f"env.camera.size={size}",
+            f"collector.num_workers={workers}",
+            "collector.frames_per_batch=100",
+            f"collector.total_frames={frames + 200}",
+            "algo.init_random_frames=0",
+            *overrides,
+        ]
+    )
+    agents = make_agents(cfg)
+    coll = make_collector(cfg, agents.actor, OmegaConf.to_container(cfg, resolve=True), 0)
+    try:
+        it = iter(coll)
+        next(it)
+        next(it)  # warm-up: workers started, first episodes running
+        t0, n = time.perf_counter(), 0
+        while n < frames:
+            n += next(it).numel()
+        return round(n / (time.perf_counter() - t0), 1)
+    finally:
+        shutdown_collector(coll)
+
+
+def bench_collector(frames: int = 600, size: int = 32, workers=(1, 2)) -> dict:
+    """Collection frames/s (env steps of all AUVs) with the training actor, 1 worker vs 2 workers."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     out = {"camera": size}
     for w in workers:
-        cfg = compose(
-            [
-                f"env.camera.size={size}",
-                f"collector.num_workers={w}",
-                "collector.frames_per_batch=100",
-                f"collector.total_frames={frames + 200}",
-                "algo.init_random_frames=0",
-            ]
-        )
-        agents = make_agents(cfg)
-        coll = make_collector(cfg, agents.actor, OmegaConf.to_container(cfg, resolve=True), 0)
-        try:
-            it = iter(coll)
-            next(it)
-            next(it)  # warm-up: workers started, first episodes running
-            t0, n = time.perf_counter(), 0
-            while n < frames:
-                n += next(it).numel()
-            out[f"workers_{w}_frames_per_s"] = round(n / (time.perf_counter() - t0), 1)
-        finally:
-            coll.shutdown()
+        out[f"workers_{w}_frames_per_s"] = collector_frames_per_s(frames, size, w)
     if len(workers) == 2:
         a, b = (out[f"workers_{w}_frames_per_s"] for w in workers)
         out["speedup_2_over_1"] = round(b / a, 2)

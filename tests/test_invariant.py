@@ -46,16 +46,35 @@ def ref_tree(tmp_path_factory):
     return out
 
 
-def _run(tree: Path, args: list[str], timeout: int = 300) -> str:
-    """`python ARGS` with `tree`'s auv_torchrl first on the path (cwd), returning its stdout."""
+def _start(tree: Path, args: list[str]) -> subprocess.Popen:
+    """`python ARGS` with `tree`'s auv_torchrl first on the path (cwd), started."""
     env = dict(
         os.environ, MUJOCO_GL="egl", PYOPENGL_PLATFORM="egl", AUV_NO_PROGRESS="1", PYTHONPATH=str(tree)
     )
-    proc = subprocess.run(
-        [sys.executable, *args], cwd=tree, env=env, capture_output=True, text=True, timeout=timeout
+    return subprocess.Popen(
+        [sys.executable, *args], cwd=tree, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return proc.stdout
+
+
+def _output(proc: subprocess.Popen, timeout: int = 300) -> str:
+    """The stdout of a process `_start` began, once it exited 0."""
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise
+    assert proc.returncode == 0, err[-3000:]
+    return out
+
+
+def _run_both(trees: tuple[Path, Path], args: list[str]) -> list[str]:
+    """The same command in both trees side by side (the machine's cores), their stdouts."""
+    procs = [_start(tree, args) for tree in trees]
+    return [_output(p) for p in procs]
+
+
+def _run(tree: Path, args: list[str]) -> str:
+    return _output(_start(tree, args))
 
 
 def _where(tree: Path) -> str:
@@ -73,7 +92,7 @@ def test_fingerprint_digests_equal_the_reference(ref_tree):
         f"for overrides, steps, seed in {PROBES!r}:\n"
         "    print(*fingerprint(overrides, steps, seed))"
     )
-    ours, theirs = _run(REPO, ["-c", code]), _run(ref_tree, ["-c", code])
+    ours, theirs = _run_both((REPO, ref_tree), ["-c", code])
     assert len(ours.splitlines()) == len(PROBES) and ours == theirs, (ours, theirs)
 
 
@@ -89,9 +108,11 @@ def _weights_digest(policy: Path) -> str:
 
 
 def test_tiny_training_gives_the_reference_weights(ref_tree, tmp_path):
-    digests = []
-    for tree, name in ((REPO, "ours"), (ref_tree, "ref")):
-        run_dir = tmp_path / name
-        _run(tree, ["-m", "auv_torchrl.train", *TINY, f"hydra.run.dir={run_dir}"])
-        digests.append(_weights_digest(run_dir / "policy.pt"))
-    assert digests[0] == digests[1]
+    runs = {tree: tmp_path / name for tree, name in ((REPO, "ours"), (ref_tree, "ref"))}
+    procs = [
+        _start(tree, ["-m", "auv_torchrl.train", *TINY, f"hydra.run.dir={d}"]) for tree, d in runs.items()
+    ]
+    for proc in procs:
+        _output(proc)
+    ours, theirs = (_weights_digest(d / "policy.pt") for d in runs.values())
+    assert ours == theirs

@@ -94,15 +94,18 @@ def _app(cfg: DictConfig) -> None:
 
 
 def _precheck(argv: list[str]) -> None:
-    """Overrides that do not compose, or a device this machine lacks: exit 2 with one line, before Hydra makes
-    the run dir."""
+    """Overrides that do not compose, or settings that cannot work together (a device this machine lacks, a
+    logger whose package is missing, ...): exit 2 with one line, before Hydra makes the run dir. A resume is
+    checked on its saved config in `run`; here only its devices."""
     from auv_torchrl.config import precheck_overrides
-    from auv_torchrl.training.validate import check_devices
 
     cfg = precheck_overrides(argv, "config", "auv-train")
+    if cfg is None:  # Hydra's own flags (--help, --cfg, -m, ...)
+        return
+    from auv_torchrl.training.validate import check_config, check_devices
+
     try:
-        if cfg is not None:
-            check_devices(cfg)
+        (check_devices if cfg.resume else check_config)(cfg)
     except AUVTorchRLError as exc:
         print(f"auv-train: error: {exc}", file=sys.stderr, flush=True)
         sys.exit(2)

@@ -9,6 +9,7 @@ import torch
 from omegaconf import DictConfig
 
 from auv_torchrl.errors import ConfigError
+from auv_torchrl.training.logging import require_backend
 
 LOGGERS = ("csv", "wandb", "tensorboard")
 BACKENDS = ("local", "ray")
@@ -110,6 +111,7 @@ def check_config(cfg: DictConfig) -> None:
     for ok, msg in checks:
         if not ok:
             raise ConfigError(msg)
+    require_backend(cfg.logger.backend)
     check_ray(cfg)
 
 

@@ -220,6 +220,7 @@ def test_cli_bad_input_exit_2_one_line(tmp_path):
     proc = run_train([*TINY, "algo.batch_size=2000"], tmp_path / "a", timeout=120)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert "algo.batch_size=2000 is larger than buffer.size=1000" in proc.stderr
+    assert not (tmp_path / "a").exists()  # refused before Hydra makes the run dir
     proc = run_train(["resume=" + str(tmp_path / "missing")], tmp_path / "c", timeout=120)
     assert proc.returncode == 2 and "no checkpoint found" in proc.stderr and "Traceback" not in proc.stderr
 

@@ -114,10 +114,13 @@ def test_wheel_holds_the_configs_the_data_and_the_license(installed):
 
 
 def test_auv_eval_runs_from_the_wheel_outside_the_repo(installed, tmp_path):
-    out = tmp_path / "los.json"
-    args = ["policy=los", "eval.episodes=1", "env.camera.size=16", f"eval.output={out}"]
-    proc = _python(installed, [str(installed[0] / "bin" / "auv-eval"), *args], tmp_path)  # the console script
+    args = [
+        "policy=los",
+        "eval.episodes=1",
+    ]  # `auv-eval policy=los eval.episodes=1`, the wheel's console script
+    proc = _python(installed, [str(installed[0] / "bin" / "auv-eval"), *args], tmp_path)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-4000:]
+    (out,) = tmp_path.rglob("eval.json")  # in the run dir Hydra made under the working folder
     result = json.loads(out.read_text())
     assert result["policy"] == "los" and result["episodes"] == 1
     assert len(result["per_agent"]) == 3

@@ -111,16 +111,12 @@ def _route_of(env) -> list | None:
     """The current episode's route as [[x, y, z], ...] every ~1 m, z = pipe top, if the env exposes it."""
     from auv_torchrl.envs import unwrap_env
 
-    env = unwrap_env(env)
-    route = getattr(type(env), "route", None) and env.route  # AUVPipelineEnv.route (privileged)
-    if route is None:
+    route_points = getattr(unwrap_env(env), "route_points", None)  # AUVPipelineEnv's (privileged)
+    if route_points is None:
         return None
-    pts = np.asarray(getattr(route, "points", route), dtype=float)
-    if pts.ndim != 2 or pts.shape[0] < 2:
+    pts = route_points()
+    if len(pts) < 2:
         return None
-    if pts.shape[1] == 2:
-        top = float(getattr(getattr(env, "task", None), "pipe_top", 0.0))
-        pts = np.column_stack([pts, np.full(len(pts), top)])
     keep = np.unique(np.r_[np.arange(0, len(pts), 2), len(pts) - 1])
     return pts[keep, :3].round(3).tolist()
 

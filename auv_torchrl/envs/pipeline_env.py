@@ -174,6 +174,11 @@ class AUVPipelineEnv(EnvBase):
         """The current episode's pipeline route (auv_torchrl.sim.route.Route): privileged information."""
         return self.task.route
 
+    def route_points(self) -> np.ndarray:
+        """The current episode's pipeline centre line as [M, 3] points on the pipe's top (privileged)."""
+        pts = self.task.route.points
+        return np.column_stack([pts, np.full(len(pts), float(self.task.pipe_top))])
+
     def render_overview(self, height: int = 240, width: int = 320) -> np.ndarray:
         """A chase view of the formation (fog off), uint8 [H, W, 3], for report videos."""
         return self.task.render_overview(self.composer_env.physics, height, width)

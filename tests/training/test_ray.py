@@ -163,3 +163,19 @@ exit $rc
     assert res.returncode == 0, res.stderr[-3000:]
     assert_finished(run_dir, 1000)
     assert_clean(res)
+
+
+def test_ray_collectors_private_names_used_by_its_shutdown_are_there():
+    """AUVRayCollector.shutdown (after a dead actor) empties `_remote_collectors` and releases
+    `_runtime_lease`, RayCollector's own attributes (docs/ARCHITECTURE.md, private API)."""
+    import inspect
+
+    pytest.importorskip("ray")
+    from torchrl.collectors.distributed import RayCollector
+
+    source = inspect.getsource(RayCollector)
+    assert "self._remote_collectors = []" in source
+    assert (
+        "self._runtime_lease = _RayRuntimeLease.acquire(" in source
+        and "self._runtime_lease.release()" in source
+    )

@@ -263,8 +263,9 @@ class Experiment:
             return None
         while self.evaluator.pending:
             res = self.evaluator.wait(timeout=600)
-            if res is not None:
-                log_eval(self.logger, res)
+            if res is None:  # no round came back in time: go on without it, never hang here
+                break
+            log_eval(self.logger, res)
         final = None
         if self.evaluator.trigger(self.policy, self.state["frames"]):
             final = self.evaluator.wait(timeout=3600)

@@ -113,6 +113,30 @@ class EvalConfig:
     video: bool = MISSING
 
 
+SELECTIONS = ("none", "policy", "agent")  # the final policy | the best kept checkpoint | the best one per AUV
+JOB_POLICIES = ("sac", "los", "random")  # train, choose, evaluate | a baseline: evaluation only
+
+
+@dataclass
+class RecipeConfig:
+    """What one job of a sweep does (auv_torchrl/training/recipe.py): train (warm-started from a shared start
+    stage or not), choose its policy on validation episodes, evaluate it on the Table 1 episodes."""
+
+    name: str = MISSING
+    policy: str = MISSING  # JOB_POLICIES
+    start_intensity: float | None = MISSING  # the shared start stage's current (m/s); None: no start stage
+    start_frames: int = MISSING  # the start stage's frames
+    warm_frames: int | None = MISSING  # with a start stage: the job's own frames, warm-started from it
+    warmup_updates: int = MISSING  # a warm start's first updates train the critics only
+    flip: float = MISSING  # every stage's collector.flip_current_v
+    select: str = MISSING  # SELECTIONS
+    val_episodes: int = MISSING  # validation episodes per candidate checkpoint (select != none)
+    val_seed_offset: int = MISSING  # their env seeds: seed + val_seed_offset + k, away from Table 1's
+    keep: int = MISSING  # kept checkpoints of every stage (checkpoint.keep): the selection's candidates
+    episodes: int = MISSING  # Table 1 episodes at the job's intensity (eval/table1.json); 0: none
+    stage_dir: str | None = MISSING  # the start stages' cache; None: stages/ beside the job dir
+
+
 @dataclass
 class TrainConfig:
     seed: int = MISSING
@@ -129,6 +153,7 @@ class TrainConfig:
     eval: EvalConfig = MISSING
     logger: LoggerConfig = MISSING
     checkpoint: CheckpointConfig = MISSING
+    recipe: RecipeConfig = MISSING
 
 
 @dataclass
@@ -154,6 +179,7 @@ _GROUPS = {
     "eval": EvalConfig,
     "logger": LoggerConfig,
     "checkpoint": CheckpointConfig,
+    "recipe": RecipeConfig,
 }
 
 _registered = False
@@ -169,6 +195,9 @@ def register_configs() -> None:
         cs.store(group=group, name=f"base_{group}", node=node)
     cs.store(name="base_train", node=TrainConfig)
     cs.store(name="base_evaluate", node=EvaluateConfig)
+    from hydra_plugins.auv_torchrl_launcher import register as register_launcher
+
+    register_launcher()
     _registered = True
 
 
@@ -185,19 +214,33 @@ def compose(overrides: list[str] | tuple[str, ...] = (), config_name: str = "con
         return hydra_compose(config_name=config_name, overrides=list(overrides))
 
 
-def precheck_overrides(argv: list[str], config_name: str, prog: str):
-    """Compose a CLI's plain overrides before Hydra runs: a typo or wrong type exits 2 with one line. Returns
-    the composed config (None where Hydra flags leave the composing to Hydra)."""
+def precheck_overrides(argv: list[str], config_name: str, prog: str) -> list:
+    """Compose a CLI's overrides before Hydra runs: a typo or wrong type exits 2 with one line. Returns the
+    composed configs: one, or with -m/--multirun one per job of the sweep (its overrides' cartesian product);
+    none where other Hydra flags (--help, --cfg, ...) leave the composing to Hydra."""
+    import itertools
     import sys
 
-    if any(a.startswith("-") for a in argv):
-        return None  # Hydra flags (--help, --cfg, -m, ...): Hydra handles those itself
+    from hydra.core.override_parser.overrides_parser import OverridesParser
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
+    multirun = any(a in ("-m", "--multirun") for a in argv)
+    argv = [a for a in argv if a not in ("-m", "--multirun")]
+    if any(a.startswith("-") for a in argv):
+        return []  # Hydra's other flags: Hydra handles those itself
     overrides = [a for a in argv if not a.startswith(("hydra.", "hydra/", "+hydra", "~hydra"))]
     try:
-        return compose(overrides, config_name=config_name)
+        jobs = [overrides]
+        if multirun:
+            parsed = OverridesParser.create().parse_overrides(overrides)
+            choices = [
+                [f"{o.get_key_element()}={v}" for v in o.sweep_string_iterator()]
+                if o.is_sweep_override() else [o.input_line]
+                for o in parsed
+            ]  # fmt: skip
+            jobs = [list(job) for job in itertools.product(*choices)]
+        return [compose(job, config_name=config_name) for job in jobs]
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
         cause = f" ({exc.__cause__})" if exc.__cause__ is not None else ""
         print(f"{prog}: error: {exc}{cause}", file=sys.stderr)

@@ -149,8 +149,8 @@ def run(cfg: DictConfig, run_dir: str | None = None, explicit: list[str] | None 
 register_configs()
 
 
-@hydra.main(config_path=str(CONF_DIR), config_name="evaluate", version_base="1.3")
-def _app(cfg: DictConfig) -> None:
+def eval_task(cfg: DictConfig) -> None:
+    """One evaluation (Hydra's task function; module-level, so that launchers can pickle it by name)."""
     from hydra.core.hydra_config import HydraConfig
 
     if CHECKPOINT_ARG_KEY in cfg:
@@ -162,6 +162,9 @@ def _app(cfg: DictConfig) -> None:
     except AUVTorchRLError as exc:
         print(f"auv-eval: error: {exc}", file=sys.stderr)
         sys.exit(2)
+
+
+_app = hydra.main(config_path=str(CONF_DIR), config_name="evaluate", version_base="1.3")(eval_task)
 
 
 def _precheck(argv: list[str]) -> None:

@@ -4,12 +4,17 @@ auv-train                                  # defaults (make train)
 auv-train algo=vhm_sac_paper logger=wandb  # the letter's literal values, wandb offline
 auv-train resume=RUN_DIR                   # continue a run from its last checkpoint
 auv-train init_from=RUN_DIR current.intensity=1.0   # a new run starting from that run's agents
+auv-train -m experiment=table1 current.intensity=0.25,0.5,0.75,1.0 seed=0   # Table 1 (make sweep)
+
+Each job runs as its recipe says (conf/recipe/, auv_torchrl/training/recipe.py).
 """
 
 from __future__ import annotations
 
+import json
 import os
 import sys
+from pathlib import Path
 
 import hydra
 from omegaconf import DictConfig
@@ -47,6 +52,7 @@ def run(cfg: DictConfig, run_dir: str) -> dict:
     from auv_torchrl.errors import CheckpointError
     from auv_torchrl.training.checkpoints import resolve_resume
     from auv_torchrl.training.experiment import train
+    from auv_torchrl.training.recipe import check_recipe, run_job
     from auv_torchrl.training.validate import check_config
 
     if cfg.resume:
@@ -59,8 +65,8 @@ def run(cfg: DictConfig, run_dir: str) -> dict:
         resumed.resume = cfg.resume
         check_config(resumed)
         return train(resumed, cfg.resume, resume_path=ckpt)
-    check_config(cfg)
-    return train(cfg, run_dir)
+    check_recipe(cfg)
+    return run_job(cfg, run_dir)
 
 
 def _task_overrides() -> list[str]:
@@ -72,43 +78,58 @@ def _task_overrides() -> list[str]:
         return []
 
 
-@hydra.main(config_path=str(CONF_DIR), config_name="config", version_base="1.3")
-def _app(cfg: DictConfig) -> None:
+def train_task(cfg: DictConfig) -> dict:
+    """One job (Hydra's task function; module-level, so that launchers can pickle it by name)."""
     from hydra.core.hydra_config import HydraConfig
+
+    from auv_torchrl.training.preempt import Preempted
 
     try:
         summary = run(cfg, HydraConfig.get().runtime.output_dir)
+    except Preempted as exc:
+        print(f"auv-train: {exc}", file=sys.stderr, flush=True)
+        exc.chain()  # under submitit: its requeue
+        sys.exit(exc.exit_code)
     except AUVTorchRLError as exc:
         print(f"auv-train: error: {exc}", file=sys.stderr, flush=True)
         sys.exit(2)
+    print(f"auv-train: {_summary_line(summary)}", flush=True)
+    return summary
+
+
+def _summary_line(summary: dict) -> str:
     final = summary.get("final_eval")
+    where = f"run dir {summary['run_dir']}"
+    if "table1" in summary:
+        res = json.loads(Path(summary["table1"]).read_text())
+        rates = ", ".join(f"AUV{i + 1} {a['success_rate']:.2%}" for i, a in enumerate(res["per_agent"]))
+        return (f"{res['mean_success_rate']:.2%} success ({rates}) over {res['episodes']} Table 1 episodes at "
+                f"{res['intensity']} m/s; {summary['table1']}")  # fmt: skip
     if final is not None:
         rates = ", ".join(f"AUV{i + 1} {a['success_rate']:.2f}" for i, a in enumerate(final["per_agent"]))
-        print(
-            f"auv-train: {summary['frames']} frames; final success {final['mean_success_rate']:.2f} ({rates})"
-            f" over {final['episodes']} held-out episodes; run dir {summary['run_dir']}",
-            flush=True,
-        )
-    else:
-        print(f"auv-train: {summary['frames']} frames; run dir {summary['run_dir']}", flush=True)
+        return (f"{summary['frames']} frames; final success {final['mean_success_rate']:.2f} ({rates}) over "
+                f"{final['episodes']} held-out episodes; {where}")  # fmt: skip
+    return f"{summary.get('frames', 'no new')} frames; {where}"
+
+
+_app = hydra.main(config_path=str(CONF_DIR), config_name="config", version_base="1.3")(train_task)
 
 
 def _precheck(argv: list[str]) -> None:
     """Overrides that do not compose, or settings that cannot work together (a device this machine lacks, a
-    logger whose package is missing, ...): exit 2 with one line, before Hydra makes the run dir. A resume is
-    checked on its saved config in `run`; here only its devices."""
+    logger whose package is missing, a recipe that contradicts itself, ...): exit 2 with one line, before Hydra
+    makes a run dir; with -m, every job of the sweep. A resume is checked on its saved config in `run`; here
+    only its devices."""
     from auv_torchrl.config import precheck_overrides
+    from auv_torchrl.training.recipe import check_recipe
+    from auv_torchrl.training.validate import check_devices
 
-    cfg = precheck_overrides(argv, "config", "auv-train")
-    if cfg is None:  # Hydra's own flags (--help, --cfg, -m, ...)
-        return
-    from auv_torchrl.training.validate import check_config, check_devices
-
-    try:
-        (check_devices if cfg.resume else check_config)(cfg)
-    except AUVTorchRLError as exc:
-        print(f"auv-train: error: {exc}", file=sys.stderr, flush=True)
-        sys.exit(2)
+    for cfg in precheck_overrides(argv, "config", "auv-train"):
+        try:
+            check_devices(cfg) if cfg.resume else check_recipe(cfg)
+        except AUVTorchRLError as exc:
+            print(f"auv-train: error: {exc}", file=sys.stderr, flush=True)
+            sys.exit(2)
 
 
 def main() -> None:

@@ -12,8 +12,11 @@ defaults:
   - eval: default
   - logger: csv
   - checkpoint: default
+  - recipe: plain
   - _self_
+  - experiment: null  # a preset over all of the above: table1 | smoke (conf/experiment/)
   - override hydra/help: train
+  - override hydra/launcher: local_parallel
 
 seed: 0
 device: auto     # the learner's device: cuda when available, else cpu (docs/TRAINING.md, Device)
@@ -29,3 +32,9 @@ env:
 # training-time evaluation: a short held-out round every eval.every_frames (auv-eval runs the full 150)
 eval:
   episodes: 10
+
+# the recipe states these for every stage of a job (conf/recipe/)
+collector:
+  flip_current_v: ${recipe.flip}
+checkpoint:
+  keep: ${recipe.keep}

@@ -7,6 +7,7 @@ defaults:
   - eval: default
   - _self_
   - override hydra/help: eval
+  - override hydra/launcher: local_parallel
 
 seed: 0
 policy: los        # random | los | checkpoint

@@ -25,6 +25,7 @@ from auv_torchrl.training.builders import (
 from auv_torchrl.training.checkpoints import load_init_agents, make_checkpointer, read_logger_state
 from auv_torchrl.training.logging import make_logger, restore_wandb_mode
 from auv_torchrl.training.memory import retain_freed_memory
+from auv_torchrl.training.preempt import StopOnSignal, signals_blocked
 from auv_torchrl.training.progress import (
     PhaseClock,
     fmt,
@@ -39,9 +40,12 @@ from auv_torchrl.training.validate import check_config, resolve_device
 from auv_torchrl.training.workers import WorkerDied, WorkerWatch, pid_alive, worker_error
 
 
-def train(cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None = None) -> dict:
-    """Run (or continue from `resume_path`, a checkpoint or rotation dir) one training job in `run_dir`."""
-    return Experiment(cfg, run_dir, resume_path).run()
+def train(
+    cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None = None, tags: tuple[str, ...] = ()
+) -> dict:
+    """Run (or continue from `resume_path`, a checkpoint or rotation dir) one training job in `run_dir`;
+    `tags` label its wandb run. On SIGTERM or SIGUSR2 it checkpoints and raises `Preempted`."""
+    return Experiment(cfg, run_dir, resume_path, tags).run()
 
 
 class Experiment:
@@ -52,9 +56,10 @@ class Experiment:
     The agents, their optimizers and the sampled batches live on `device`; the replay's storage, the collectors
     and the evaluator on the CPU (their policy on collector.policy_device)."""
 
-    def __init__(self, cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None = None):
+    def __init__(self, cfg: DictConfig, run_dir: str | Path, resume_path: str | Path | None = None, tags=()):
         self.cfg = cfg
         self.resume_path = resume_path
+        self.tags = tuple(tags)
         self._setup_process()
         self._setup_agents()
         self._setup_run_dir(run_dir)
@@ -62,7 +67,8 @@ class Experiment:
         self._setup_logger()
         self._setup_checkpointing()
         self._setup_policy()
-        self.evaluator = make_evaluator(cfg, self.cfg_container, self.run_dir)
+        with signals_blocked():  # its process: see training/preempt.py
+            self.evaluator = make_evaluator(cfg, self.cfg_container, self.run_dir)
 
     def _setup_process(self) -> None:
         check_config(self.cfg)
@@ -103,7 +109,9 @@ class Experiment:
 
     def _setup_logger(self) -> None:
         state = read_logger_state(self.resume_path)
-        self.logger, self._wandb_mode = make_logger(self.cfg, self.run_dir, self.cfg_container, state)
+        self.logger, self._wandb_mode = make_logger(
+            self.cfg, self.run_dir, self.cfg_container, state, tags=self.tags
+        )
 
     def _setup_checkpointing(self) -> None:
         """The run's counters (checkpointed as run_state, restored in place on a resume) and the checkpointer."""
@@ -129,19 +137,22 @@ class Experiment:
         state = self.state
         self._setup_loop()
         try:
-            if state["frames"] < self.total:
-                self._start_collector()
-            while state["frames"] < self.total:
-                batch = self._collect()
-                if batch is None:  # the start stage ended (collector.start_frames): the run's own current
-                    continue
-                n = self._store(batch)
-                if self._ready_to_update():
-                    self._update()
-                self._maybe_eval()
-                self._report(n)
-                self._maybe_checkpoint()
-            return self._finish()
+            with StopOnSignal() as self.stop:
+                if state["frames"] < self.total:
+                    self._start_collector()
+                while state["frames"] < self.total:
+                    batch = self._collect()
+                    if batch is None:  # the start stage ended (collector.start_frames): the run's own current
+                        continue
+                    n = self._store(batch)
+                    if self._ready_to_update():
+                        self._update()
+                    self._maybe_eval()
+                    self._report(n)
+                    self._maybe_checkpoint()
+                    if self.stop.requested:
+                        self._stop()
+                return self._finish()
         finally:
             self._close()
 
@@ -150,6 +161,7 @@ class Experiment:
         the watch on the collector's workers."""
         state = self.state
         self.total = int(self.cfg.collector.total_frames)
+        self.resumed_from = state["frames"] if self.resume_path is not None else None
         self.collector, self.pids = None, []
         self._t_start, self._frames_start = time.perf_counter(), state["frames"]
         self.bar = progress_bar(self.total, state["frames"])
@@ -161,9 +173,10 @@ class Experiment:
         self.watch = WorkerWatch()  # a worker's death interrupts the waits on the collector
 
     def _start_collector(self) -> None:
-        self.collector, self._it, self.pids = start_collector(
-            self.cfg, self.policy, self.cfg_container, self.state["frames"]
-        )
+        with signals_blocked():  # its workers: see training/preempt.py
+            self.collector, self._it, self.pids = start_collector(
+                self.cfg, self.policy, self.cfg_container, self.state["frames"]
+            )
 
     def _collect(self):
         """The collector's next batch, or None where its stage ended and the next stage's collector started."""
@@ -177,6 +190,8 @@ class Experiment:
             self._start_collector()
             return None
         except Exception as exc:
+            if self.stop.requested:  # the signal reached the workers too: stop on the last whole step
+                self._stop()
             raise worker_error(self.pids, exc) from None
         self.clock.lap("collect")
         return batch
@@ -226,9 +241,13 @@ class Experiment:
             log_eval(self.logger, res)
             self.state["last_eval"] = res["mean_success_rate"]
         frames = self.state["frames"]
-        if frames >= self.next_eval and self.evaluator.trigger(self.policy, frames):
+        if frames >= self.next_eval and self._trigger_eval(frames):
             self.next_eval += int(self.cfg.eval.every_frames)
         self.clock.lap("eval")
+
+    def _trigger_eval(self, frames: int) -> bool:
+        with signals_blocked():  # the evaluator's thread may start its worker now: see training/preempt.py
+            return self.evaluator.trigger(self.policy, frames)
 
     def _report(self, n: int) -> None:
         """The logger's train/ scalars every logger.log_every_frames, the progress bar and progress.json."""
@@ -243,6 +262,7 @@ class Experiment:
         )
         progress = {
             "frames": state["frames"],
+            "resumed_from_frames": self.resumed_from,
             "updates": state["updates"],
             "frames_per_s": round(fps, 2),
             "device": str(self.device),
@@ -257,6 +277,12 @@ class Experiment:
         self.runner.save(self.state["frames"])
         self.clock.lap("checkpoint")
 
+    def _stop(self) -> None:
+        """A signal asked to stop: checkpoint the state as of the last whole step, raise Preempted."""
+        frames = self.state["frames"]
+        path = self.runner.save(frames, force=True) or self.runner.rotation.latest()
+        raise self.stop.preempted(frames, str(path))
+
     def _final_eval(self) -> dict | None:
         """The round in flight, then one round on the final weights (its result, or None)."""
         if self.evaluator is None:
@@ -267,7 +293,7 @@ class Experiment:
                 break
             log_eval(self.logger, res)
         final = None
-        if self.evaluator.trigger(self.policy, self.state["frames"]):
+        if self._trigger_eval(self.state["frames"]):
             final = self.evaluator.wait(timeout=3600)
             if final is not None:
                 log_eval(self.logger, final)
@@ -287,6 +313,7 @@ class Experiment:
         save_policy(self.run_dir / "policy.pt", self.agents.actor, self.spec, meta=meta)
         summary = {
             "frames": state["frames"],
+            "resumed_from_frames": self.resumed_from,
             "updates": state["updates"],
             "final_eval": final,
             "device": str(self.device),

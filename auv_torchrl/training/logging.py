@@ -39,8 +39,11 @@ def _sweep_group() -> str | None:
     return None
 
 
-def make_logger(cfg: DictConfig, run_dir: Path, cfg_container: dict, state: dict | None = None):
-    """(logger, saved WANDB_MODE) for this job; `state` is a checkpointed logger state (resume)."""
+def make_logger(
+    cfg: DictConfig, run_dir: Path, cfg_container: dict, state: dict | None = None, tags: tuple[str, ...] = ()
+):
+    """(logger, saved WANDB_MODE) for this job; `state` is a checkpointed logger state (resume); `tags` label
+    the wandb run (a sweep job's intensity, seed and recipe stage)."""
     lc = cfg.logger
     require_backend(lc.backend)
     saved = os.environ.get("WANDB_MODE", _UNSET)
@@ -52,6 +55,7 @@ def make_logger(cfg: DictConfig, run_dir: Path, cfg_container: dict, state: dict
             group=lc.group or _sweep_group(),
             config=cfg_container,
             offline=lc.mode == "offline",
+            tags=list(tags) or None,
         )
     name = f"{cfg.algo.name}_seed{cfg.seed}"
     logger = get_logger(

@@ -3,5 +3,4 @@ defaults:
   - _self_
 
 every_frames: 10000
-keep: 2
 save_buffer: true

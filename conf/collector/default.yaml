@@ -11,8 +11,6 @@ torch_threads: 1  # intra-op threads of the learner process
 # a curriculum in one run: collect the first start_frames frames at this current.intensity (null: no start stage)
 start_intensity: null
 start_frames: 0
-# the chance that a training episode's current has its north component negated (evaluation never flips)
-flip_current_v: 0.5
 # the collectors' and the evaluator's copy of the actor; the learner's weights reach it after each round of updates
 policy_device: cpu
 # local: Collector / MultiSyncCollector / MultiAsyncCollector here; ray: torchrl's RayCollector, num_workers

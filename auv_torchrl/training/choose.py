@@ -1,0 +1,82 @@
+"""A job's evaluations: its candidate checkpoints exported and played on validation episodes, the recipe's
+choice among them (training/select.py's rules), and the Table 1 evaluation, all through auv-eval's `run`."""
+
+from __future__ import annotations
+
+import copy
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig
+
+from auv_torchrl.config import compose
+from auv_torchrl.training.export import export_policy
+from auv_torchrl.training.select import best_whole, select_agents
+
+
+def evaluate_at(
+    cfg: DictConfig, policy: str, intensity: float, episodes: int, seed_offset: int, output: Path,
+    checkpoint: Path | None = None, label: str | None = None,
+) -> dict:  # fmt: skip
+    """auv-eval of `policy` (los | random | checkpoint) in the job's env and current at `intensity`, episodes
+    on env seeds seed + seed_offset + k, the eval JSON written to `output` (atomically; `label`: auv-report's
+    row group). One torch thread: an episode is single-threaded work, and parallel jobs share the cores."""
+    from auv_torchrl.evaluate import run
+
+    ecfg = compose([], config_name="evaluate")
+    ecfg.env, ecfg.current = copy.deepcopy(cfg.env), copy.deepcopy(cfg.current)
+    ecfg.current.intensity, ecfg.current.intensity_range = float(intensity), None
+    ecfg.seed, ecfg.policy = int(cfg.seed), policy
+    ecfg.checkpoint = None if checkpoint is None else str(checkpoint)
+    ecfg.eval.episodes, ecfg.eval.seed_offset = int(episodes), int(seed_offset)
+    ecfg.eval.output, ecfg.eval.video, ecfg.label = str(output), False, label
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        return run(ecfg)
+    finally:
+        torch.set_num_threads(threads)
+
+
+def export_kept(run_dir: Path) -> list[Path]:
+    """Each kept checkpoint of `run_dir` as RUN_DIR/select/<checkpoint>/policy.pt (kept from an earlier call;
+    each written in a temp dir and renamed, so none is half-written). Returns the export dirs, oldest first."""
+    ckpts = sorted(c for c in (run_dir / "checkpoints").glob("checkpoint-*") if c.is_dir())
+    out = []
+    for ckpt in ckpts:
+        dest = run_dir / "select" / ckpt.name
+        if not (dest / "policy.pt").is_file():
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            tmp = Path(tempfile.mkdtemp(prefix=f".{ckpt.name}.", dir=dest.parent))
+            try:
+                export_policy(ckpt, tmp)
+                if dest.exists():
+                    shutil.rmtree(dest)
+                os.replace(tmp, dest)
+            finally:
+                shutil.rmtree(tmp, ignore_errors=True)
+        out.append(dest)
+    return out
+
+
+def validate(cfg: DictConfig, candidate: Path, intensity: float, output: Path) -> Path:
+    """The candidate's validation result at `intensity` (recipe.val_episodes, recipe.val_seed_offset), played
+    once: an existing `output` is kept."""
+    if not output.is_file():
+        r = cfg.recipe
+        evaluate_at(
+            cfg, "checkpoint", intensity, r.val_episodes, r.val_seed_offset, output, candidate / "policy.pt"
+        )
+    return output
+
+
+def choose(cfg: DictConfig, results: list[Path], out: Path) -> Path:
+    """The policy the recipe's rule picks from candidates' validation `results`: recipe.select=policy the best
+    whole candidate (its dir), agent each AUV's actor from its best candidate, composed in `out`."""
+    if cfg.recipe.select == "policy":
+        return best_whole(results)
+    select_agents(out, results)
+    return out

@@ -1,0 +1,163 @@
+"""One job of a sweep, self-contained, as its recipe (conf/recipe/) says: train, choose, evaluate.
+
+With recipe.start_intensity the job's agents start from the shared start stage (training/stages.py): its kept
+checkpoint best on validation at the start intensity (recipe.select != none) or its last. The job then trains
+recipe.warm_frames at its own current.intensity (critics first, recipe.warmup_updates), or, without a start stage,
+collector.total_frames from scratch. recipe.select picks the policy among the stage's and the job's kept
+checkpoints on recipe.val_episodes validation episodes at the job's intensity; recipe.episodes Table 1 episodes of
+it go to JOB_DIR/eval/table1.json (the eval JSON). A los or random job (recipe.policy) only evaluates.
+
+The job dir holds job.yaml, the job's config. Run again with the same config, a finished job (its table1.json,
+or its policy.pt where recipe.episodes is 0) is skipped and an unfinished one resumes from its last checkpoint;
+with another config the job dir is refused.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import yaml
+from omegaconf import DictConfig, OmegaConf
+
+from auv_torchrl.config import JOB_POLICIES, SELECTIONS
+from auv_torchrl.errors import ConfigError
+from auv_torchrl.training.checkpoints import resolve_resume
+from auv_torchrl.training.choose import choose, evaluate_at, export_kept, validate
+from auv_torchrl.training.stages import start_stage
+
+JOB_FILE = "job.yaml"
+TABLE1 = Path("eval") / "table1.json"
+
+
+def run_job(cfg: DictConfig, job_dir: str | Path) -> dict:
+    """The job in `job_dir`; returns its summary (training's, with "table1" the eval JSON's path if any)."""
+    from auv_torchrl.training.experiment import train
+
+    job, r = Path(job_dir), cfg.recipe
+    stage_root = Path(r.stage_dir) if r.stage_dir else job.parent / "stages"
+    claim(job, cfg)
+    table1 = job / TABLE1
+    if r.episodes and table1.is_file():
+        print(f"auv-train: {table1} is there: the job is finished", flush=True)
+        return {"run_dir": str(job), "table1": str(table1), "skipped": True}
+    if r.policy != "sac":
+        evaluate_at(cfg, str(r.policy), cfg.current.intensity, r.episodes, cfg.eval.seed_offset, table1)
+        return {"run_dir": str(job), "table1": str(table1)}
+
+    def tagged(stage_name):
+        tags = (
+            f"intensity={cfg.current.intensity}",
+            f"seed={cfg.seed}",
+            f"recipe={r.name}",
+            f"stage={stage_name}",
+        )
+        return lambda c, d, resume: train(c, d, resume, tags=tags)
+
+    stage = None if r.start_intensity is None else start_stage(cfg, stage_root, tagged("start"))
+    summary = {"run_dir": str(job)}
+    if not (job / "policy.pt").is_file():
+        resume = resolve_resume(job) if any((job / "checkpoints").glob("checkpoint-*")) else None
+        summary = tagged("warm" if stage else "train")(job_config(cfg, stage), job, resume)
+    if not r.episodes and r.select == "none":
+        return summary
+    policy = job
+    if r.select != "none":
+        policy = choose(cfg, validation(cfg, job, stage), job / "chosen")
+    if r.episodes:
+        label = "sac" if r.name == "plain" else f"sac-{r.name}"  # auv-report's row group
+        evaluate_at(
+            cfg, "checkpoint", cfg.current.intensity, r.episodes, cfg.eval.seed_offset, table1, policy, label
+        )
+        summary["table1"] = str(table1)
+    return summary
+
+
+def check_recipe(cfg: DictConfig) -> None:
+    """ConfigError naming the first recipe setting that contradicts another; then every stage's training
+    config through check_config. At start-up, before anything is written."""
+    from auv_torchrl.training.stages import stage_config
+    from auv_torchrl.training.validate import check_config
+
+    r, staged = cfg.recipe, cfg.recipe.start_intensity is not None
+    checks = [
+        (r.policy in JOB_POLICIES, f"recipe.policy must be one of {' | '.join(JOB_POLICIES)}, got {r.policy!r}"),
+        (r.select in SELECTIONS, f"recipe.select must be one of {' | '.join(SELECTIONS)}, got {r.select!r}"),
+        (r.episodes >= 0, f"recipe.episodes must be >= 0 (0: no Table 1 evaluation), got {r.episodes}"),
+        (r.select == "none" or r.val_episodes >= 1, f"recipe.select={r.select} needs recipe.val_episodes >= 1"),
+        (r.keep >= 1, f"recipe.keep must be >= 1, got {r.keep}"),
+        (staged or r.start_frames == 0, "recipe.start_frames needs recipe.start_intensity (the start stage's current)"),
+        (staged or r.warm_frames is None, "recipe.warm_frames needs recipe.start_intensity (a warm start from the stage)"),
+        (staged or r.warmup_updates == 0, "recipe.warmup_updates needs recipe.start_intensity (it is for the warm starts)"),
+        (not staged or r.start_frames >= 1, "recipe.start_intensity needs recipe.start_frames >= 1"),
+        (not staged or (r.warm_frames or 0) >= 1, "recipe.start_intensity needs recipe.warm_frames >= 1 (each job's own frames)"),
+        (not staged or not cfg.init_from, "init_from and recipe.start_intensity both give the job's start: set one"),
+        (not staged or cfg.collector.start_intensity is None,
+         "collector.start_intensity (a start stage inside one run) and recipe.start_intensity (a shared one): set one"),
+        (cfg.collector.flip_current_v == r.flip,
+         f"collector.flip_current_v={cfg.collector.flip_current_v} contradicts recipe.flip={r.flip}: set recipe.flip"),
+        (cfg.checkpoint.keep == r.keep,
+         f"checkpoint.keep={cfg.checkpoint.keep} contradicts recipe.keep={r.keep}: set recipe.keep"),
+    ]  # fmt: skip
+    for ok, msg in checks:
+        if not ok:
+            raise ConfigError(msg)
+    if r.policy == "sac":
+        check_config(cfg if not staged else stage_config(cfg))
+        check_config(job_config(cfg, {"start": "stage"} if staged else None))
+
+
+def job_config(cfg: DictConfig, stage: dict | None) -> DictConfig:
+    """The job's training config: a warm start from the stage, or the job's own config as it is."""
+    if stage is None:
+        return cfg
+    c = copy.deepcopy(cfg)
+    c.init_from = str(stage["start"])
+    c.collector.total_frames = int(cfg.recipe.warm_frames)
+    c.algo.critic_warmup_updates = int(cfg.recipe.warmup_updates)
+    return c
+
+
+def validation(cfg: DictConfig, job: Path, stage: dict | None) -> list[Path]:
+    """Validation results at the job's intensity of every candidate: the stage's kept checkpoints, then the
+    job's. Those of the stage are written in the job dir (JOB/select/stage-<checkpoint>.json): jobs only read
+    the stage, except that at its own intensity its results are there already."""
+    inten = float(cfg.current.intensity)
+    results = []
+    for cand in [] if stage is None else stage["candidates"]:
+        own = cand / f"validation_i{inten}.json"
+        results.append(
+            own if own.is_file() else validate(cfg, cand, inten, job / "select" / f"stage-{cand.name}.json")
+        )
+    for cand in export_kept(job):
+        results.append(validate(cfg, cand, inten, cand / f"validation_i{inten}.json"))
+    return results
+
+
+def claim(job: Path, cfg: DictConfig) -> None:
+    """JOB_DIR/job.yaml: written by the job's first start; a later start must bring the same config."""
+    mine = OmegaConf.to_container(cfg, resolve=True)
+    path = job / JOB_FILE
+    if path.is_file():
+        theirs = yaml.safe_load(path.read_text())
+        diff = sorted(_diff(mine, theirs))
+        if diff:
+            raise ConfigError(
+                f"{job} holds a job of another config ({', '.join(diff[:4])}{', ...' if len(diff) > 4 else ''} "
+                f"differ): give another hydra.sweep.dir, or remove that job dir to start it again"
+            )
+        return
+    job.mkdir(parents=True, exist_ok=True)
+    tmp = job / f".{JOB_FILE}.tmp"
+    tmp.write_text(yaml.safe_dump(mine, sort_keys=False))
+    tmp.replace(path)
+
+
+def _diff(a, b, prefix: str = "") -> list[str]:
+    if isinstance(a, dict) and isinstance(b, dict):
+        out = []
+        for k in sorted(set(a) | set(b)):
+            out += _diff(a.get(k), b.get(k), f"{prefix}{k}.")
+        return out
+    return [] if json.dumps(a) == json.dumps(b) else [prefix.rstrip(".")]

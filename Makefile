@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 export PYOPENGL_PLATFORM ?= egl
 
-.PHONY: install test test-all lint train sweep report bench clean
+.PHONY: install test test-all lint train sweep baselines smoke report bench clean
 
 $(STAMP): pyproject.toml setup.py
 	@test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -29,11 +29,18 @@ lint: $(STAMP)
 train: $(STAMP)
 	$(BIN)/auv-train $(ARGS)
 
+# Table 1 as one Hydra multirun (docs/REPORTING.md); rerun the same line to continue an interrupted sweep
 sweep: $(STAMP)
-	bash launch/table1.sh $(ARGS)
+	$(BIN)/auv-train -m experiment=table1 current.intensity=0.25,0.5,0.75,1.0 seed=0 $(ARGS)
+
+baselines: $(STAMP)
+	$(BIN)/auv-train -m experiment=table1 recipe.policy=los,random current.intensity=0.25,0.5,0.75,1.0 seed=0 $(ARGS)
+
+smoke: $(STAMP)
+	$(BIN)/auv-train -m experiment=smoke current.intensity=0.25,1.0 seed=0 $(ARGS) && $(BIN)/auv-report multirun/smoke
 
 report: $(STAMP)
-	$(BIN)/auv-report $(or $(DIR),multirun) $(ARGS)
+	$(BIN)/auv-report $(or $(DIR),multirun/table1) $(ARGS)
 
 bench: $(STAMP)
 	$(BIN)/auv-bench $(ARGS)

@@ -19,7 +19,7 @@ from auv_torchrl.config import CONF_DIR
 REPO = Path(__file__).resolve().parents[1]
 SOURCES = ("pyproject.toml", "setup.py", "README.md", "LICENSE", "auv_torchrl", "conf")
 EXTRAS = ("wandb", "tensorboard", "tensorboard_data_server", "ray", "submitit", "hydra_submitit_launcher")
-LEFT_OUT = (*EXTRAS, "auv_torchrl")  # and the editable install's __editable__* files
+LEFT_OUT = (*EXTRAS, "auv_torchrl", "hydra_joblib_launcher")  # and the editable install's __editable__* files
 
 MAKE_ENV = """
 import json, sys
@@ -111,6 +111,18 @@ def test_wheel_holds_the_configs_the_data_and_the_license(installed):
     assert "auv_torchrl/ocean/data/synthetic_scs.nc" in names
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
     assert not any(n.startswith(("conf/", "tests/", "docs/")) for n in names)
+    assert "hydra_plugins/auv_torchrl_launcher/__init__.py" in names  # where Hydra's discovery looks
+    assert not any(n.startswith("auv_torchrl/training/launcher") for n in names)  # under that name only
+
+
+def test_a_multirun_runs_from_the_wheel_through_the_default_launcher(installed, tmp_path):
+    """No explicit registration reaches the launcher here: Hydra's own plugin discovery finds it."""
+    args = ["-m", "policy=los,random", "eval.episodes=1", "hydra.sweep.dir=sweep"]
+    proc = _python(installed, [str(installed[0] / "bin" / "auv-eval"), *args], tmp_path)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-4000:]
+    assert proc.stdout.count("done in") == 2, proc.stdout
+    got = sorted(json.loads(p.read_text())["policy"] for p in (tmp_path / "sweep").glob("*/eval.json"))
+    assert got == ["los", "random"]
 
 
 def test_auv_eval_runs_from_the_wheel_outside_the_repo(installed, tmp_path):

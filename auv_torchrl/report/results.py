@@ -125,7 +125,7 @@ def parse_eval(path: Path, data: Any, curve_point: bool = False) -> EvalResult:
         if not curve_point:  # a domain-randomised evaluation: no Table 1 column to put it in
             raise ReportError(
                 f"{path}: intensity is a range {intensity} (domain-randomised evaluation); Table 1 needs one "
-                "evaluation per fixed intensity (launch/robust.sh evaluates at each)"
+                "evaluation per fixed intensity (evaluate a robust policy at each)"
             )
         rng, intensity = [float(x) for x in intensity], float(sum(intensity) / 2)
     if not _num(intensity) or intensity < 0:

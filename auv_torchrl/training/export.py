@@ -1,10 +1,10 @@
 """A policy.pt from any checkpoint of a run, not only its last: evaluate an earlier point of training.
 
     python -m auv_torchrl.training.export RUN_DIR/checkpoints/checkpoint-000000230000 OUT_DIR [CKPT OUT ...]
-    auv-eval policy=checkpoint checkpoint=OUT_DIR current.intensity=0.5 ...     # or launch/common.sh eval_all
+    auv-eval policy=checkpoint checkpoint=OUT_DIR current.intensity=0.5 ...
 
-OUT_DIR gets policy.pt (meta: frames, checkpoint) and the run's config.yaml, so the launchers' eval_all and
-auv-report treat it like the run at that checkpoint. A RUN_DIR argument exports its newest checkpoint.
+OUT_DIR gets policy.pt (meta: frames, checkpoint) and the run's config.yaml, so auv-eval and auv-report
+treat it like the run at that checkpoint. A RUN_DIR argument exports its newest checkpoint.
 """
 
 from __future__ import annotations

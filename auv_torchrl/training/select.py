@@ -10,8 +10,8 @@ success rate of AUV i; a tie goes to the higher mean success rate, then to the l
 OUT_DIR gets policy.pt (auv_torchrl.agents.policy_io.compose_policy), the config.yaml of AUV 1's
 candidate (what the launchers' job_config reads), and chosen.json (the rule's inputs and choice), all
 written in a hidden sibling dir and renamed into place: OUT_DIR is never half-written.
-Validation episodes must be disjoint from the ones the result is then reported on (launch/common.sh
-uses eval.seed_offset=2000000; Table 1's are 1000000..).
+Validation episodes must be disjoint from the ones the result is then reported on (the recipes use
+recipe.val_seed_offset=2000000; Table 1's are 1000000..).
 """
 
 from __future__ import annotations

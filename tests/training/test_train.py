@@ -312,6 +312,21 @@ def test_wandb_mode_does_not_leak_past_the_job(tmp_path, monkeypatch):
     assert list(tmp_path.rglob("*.wandb")), "no offline wandb run written"
 
 
+def test_a_sweep_job_is_a_wandb_run_of_its_sweeps_group_tagged_with_its_stage(tmp_path, monkeypatch):
+    from auv_torchrl.training.logging import make_logger, restore_wandb_mode
+
+    monkeypatch.delenv("WANDB_MODE", raising=False)
+    tags = ("intensity=0.5", "seed=0", "recipe=table1", "stage=warm")  # what training/recipe.py passes
+    cfg = compose_tiny(["logger=wandb", "logger.group=table1"])
+    logger, saved = make_logger(cfg, tmp_path, {"seed": 0}, tags=tags)
+    try:
+        run = logger.experiment
+        assert run.group == "table1" and tuple(run.tags) == tags
+    finally:
+        logger.shutdown()
+        restore_wandb_mode(saved)
+
+
 def test_wandb_gets_the_eval_video(tmp_path, monkeypatch):
     import numpy as np
 

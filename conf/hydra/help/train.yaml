@@ -16,6 +16,8 @@ template: |-
     make train                                        seed 0 at 0.5 m/s, into outputs/DATE/TIME
     auv-train current.intensity=0.75 seed=1           any key of the config, by its dotted name
     auv-train -m current.intensity=0.25,0.5,0.75,1.0  a sweep: one run per intensity, into multirun/
+    auv-train -m experiment=table1 current.intensity=0.25,0.5,0.75,1.0 seed=0
+                                                      Table 1 (make sweep); rerun it to continue
     auv-train resume=RUN_DIR                          continue a run from its last checkpoint
     auv-train init_from=RUN_DIR current.intensity=1   a new run that starts from that run's agents
     auv-train logger=wandb                            needs the extra: pip install "auv-torchrl[wandb]"

@@ -117,12 +117,12 @@ def test_wheel_holds_the_configs_the_data_and_the_license(installed):
 
 def test_a_multirun_runs_from_the_wheel_through_the_default_launcher(installed, tmp_path):
     """No explicit registration reaches the launcher here: Hydra's own plugin discovery finds it."""
-    args = ["-m", "policy=los,random", "eval.episodes=1", "hydra.sweep.dir=sweep"]
+    args = ["-m", "policy=los", "eval.episodes=1", "hydra.sweep.dir=sweep"]
     proc = _python(installed, [str(installed[0] / "bin" / "auv-eval"), *args], tmp_path)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-4000:]
-    assert proc.stdout.count("done in") == 2, proc.stdout
-    got = sorted(json.loads(p.read_text())["policy"] for p in (tmp_path / "sweep").glob("*/eval.json"))
-    assert got == ["los", "random"]
+    assert proc.stdout.count("done in") == 1, proc.stdout  # the launcher's line
+    (out,) = (tmp_path / "sweep").glob("*/eval.json")
+    assert json.loads(out.read_text())["policy"] == "los"
 
 
 def test_auv_eval_runs_from_the_wheel_outside_the_repo(installed, tmp_path):

@@ -136,9 +136,15 @@ def validation(cfg: DictConfig, job: Path, stage: dict | None) -> list[Path]:
 
 
 def claim(job: Path, cfg: DictConfig) -> None:
-    """JOB_DIR/job.yaml: written by the job's first start; a later start must bring the same config."""
+    """JOB_DIR/job.yaml: written by the job's first start; a later start must bring the same config. A dir
+    with checkpoints but no job.yaml (a run started otherwise) is not taken over."""
     mine = OmegaConf.to_container(cfg, resolve=True)
     path = job / JOB_FILE
+    if not path.is_file() and any((job / "checkpoints").glob("checkpoint-*")):
+        raise ConfigError(
+            f"{job} holds a training run that was not started as a job (no {JOB_FILE}): continue it with "
+            f"auv-train resume={job}, or give another run dir"
+        )
     if path.is_file():
         theirs = yaml.safe_load(path.read_text())
         diff = sorted(_diff(mine, theirs))

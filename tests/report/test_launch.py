@@ -96,6 +96,10 @@ def test_a_job_dir_of_another_config_is_refused(tmp_path):
     claim(tmp_path, compose_cfg(["experiment=smoke"]))  # the same job again: fine
     with pytest.raises(ConfigError, match=r"holds a job of another config \(algo.lr differ\)"):
         claim(tmp_path, compose_cfg(["experiment=smoke", "algo.lr=0.01"]))
+    run = tmp_path / "run"
+    (run / "checkpoints" / "checkpoint-000000000100").mkdir(parents=True)
+    with pytest.raises(ConfigError, match=f"continue it with auv-train resume={run}"):
+        claim(run, compose_cfg([]))  # a run not started as a job is not taken over
 
 
 def test_slurm_config_is_documented_yaml_for_submitit():

@@ -131,3 +131,26 @@ def test_smoke_sweep_through_submitit_local(tmp_path):
                          text=True, timeout=300)  # fmt: skip
     assert rep.returncode == 0, rep.stderr
     assert (sweep / "report" / "report.md").is_file()
+
+
+@pytest.mark.slow
+def test_a_stage_builder_killed_leaves_no_stage_and_the_next_job_resumes_it(tmp_path):
+    cmd = [sys.executable, "-m", "auv_torchrl.train", "experiment=smoke", "current.intensity=0.25",
+           "recipe.start_frames=3000", f"hydra.run.dir={tmp_path / 'job'}"]  # fmt: skip
+    env = dict(os.environ, MUJOCO_GL="egl", PYOPENGL_PLATFORM="egl", AUV_NO_PROGRESS="1")
+    proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, start_new_session=True, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)  # fmt: skip
+    stages = tmp_path / "stages"
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and len(list(stages.glob("*/checkpoints/checkpoint-*"))) < 3:
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)  # no chance to clean up: the lock goes with the process
+    proc.wait(timeout=60)
+    (stage,) = [d for d in stages.iterdir() if d.is_dir()]
+    assert not (stage / "stage.json").exists()  # unfinished: no job may read it
+    r = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    assert f"start stage in {stage} (resumed)" in r.stdout
+    assert json.loads((stage / "progress.json").read_text())["resumed_from_frames"] > 0
+    assert json.loads((stage / "stage.json").read_text())["start"].startswith(str(stage))
+    assert (tmp_path / "job" / "eval" / "table1.json").is_file()

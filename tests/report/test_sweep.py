@@ -154,3 +154,33 @@ def test_a_stage_builder_killed_leaves_no_stage_and_the_next_job_resumes_it(tmp_
     assert json.loads((stage / "progress.json").read_text())["resumed_from_frames"] > 0
     assert json.loads((stage / "stage.json").read_text())["start"].startswith(str(stage))
     assert (tmp_path / "job" / "eval" / "table1.json").is_file()
+
+
+@pytest.mark.slow
+def test_sigusr2_under_submitit_checkpoints_requeues_and_the_requeued_job_resumes(tmp_path):
+    """Slurm's warning before a time limit, as submitit's local executor handles it the same way."""
+    pytest.importorskip("hydra_plugins.hydra_submitit_launcher")
+    sweep = tmp_path / "smoke"
+    job = sweep / "sac_i1.0_s0"
+    cmd = [sys.executable, "-m", "auv_torchrl.train", "-m", "experiment=smoke", "current.intensity=1.0",
+           "recipe.warm_frames=2000", "hydra/launcher=submitit_local", f"hydra.sweep.dir={sweep}"]  # fmt: skip
+    env = dict(os.environ, MUJOCO_GL="egl", PYOPENGL_PLATFORM="egl", AUV_NO_PROGRESS="1")
+    proc = subprocess.Popen(
+        cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    deadline, frames = time.monotonic() + 300, 0
+    while frames < 500 and time.monotonic() < deadline:
+        time.sleep(0.5)
+        try:
+            frames = json.loads((job / "progress.json").read_text())["frames"]
+        except (OSError, ValueError):
+            pass
+    found = subprocess.run(["pgrep", "-f", f"submitit.core._submit {sweep}"], capture_output=True, text=True)
+    os.kill(int(found.stdout.split()[0]), signal.SIGUSR2)  # the job's own process, as Slurm signals it
+    out, err = proc.communicate(timeout=600)
+    assert proc.returncode == 0, out[-2000:] + err[-3000:]
+    logs = "".join(p.read_text() for p in sweep.glob(".submitit/*/*_log.*"))
+    assert "Requeued job" in logs and "stopped by SIGUSR2" in logs
+    progress = json.loads((job / "progress.json").read_text())
+    assert progress["resumed_from_frames"] >= 500 and progress["frames"] == 2000
+    assert (job / "eval" / "table1.json").is_file()

@@ -1,5 +1,6 @@
-"""Preemption: on SIGTERM, or SIGUSR2 (Slurm's warning before a time limit), a training job finishes the step it
-is in, writes a checkpoint and stops; rerunning it resumes from there (docs/REPORTING.md).
+"""Preemption: on SIGTERM, SIGUSR2 (Slurm's warning before a time limit) or a first Ctrl-C (SIGINT), a training
+job finishes the step it is in, writes a checkpoint and stops; rerunning it resumes from there
+(docs/REPORTING.md). A second Ctrl-C interrupts at once.
 
 The collector's and the evaluator's worker processes start with these signals blocked, so a signal sent to the
 whole process group (Slurm, a terminal) stops the learner cleanly instead of killing its workers under it. Where a
@@ -16,7 +17,7 @@ from contextlib import contextmanager
 
 from auv_torchrl.errors import AUVTorchRLError
 
-SIGNALS = (signal.SIGTERM, signal.SIGUSR2)
+SIGNALS = (signal.SIGTERM, signal.SIGUSR2, signal.SIGINT)
 
 
 class Preempted(AUVTorchRLError):
@@ -31,14 +32,15 @@ class Preempted(AUVTorchRLError):
         return 128 + self.signum
 
     def chain(self) -> None:
-        """The handler that was there before ours (submitit's requeue), if it is a Python callable."""
-        if callable(self.previous):
+        """The handler that was there before ours (submitit's requeue), if it is a Python callable (not for
+        SIGINT, whose default handler only raises KeyboardInterrupt)."""
+        if callable(self.previous) and self.signum != signal.SIGINT:
             self.previous(self.signum, None)
 
 
 class StopOnSignal:
-    """While entered (on the main thread), SIGTERM and SIGUSR2 only set `signum`; the training loop reads it at
-    each step's end."""
+    """While entered (on the main thread), these signals only set `signum`; the training loop reads it at each
+    step's end."""
 
     def __init__(self):
         self.signum: int | None = None
@@ -55,6 +57,8 @@ class StopOnSignal:
         self.previous = {}
 
     def _on_signal(self, signum, frame) -> None:
+        if self.signum is not None and signum == signal.SIGINT:
+            raise KeyboardInterrupt
         if self.signum is None:
             name = signal.Signals(signum).name
             print(f"auv-train: {name}: checkpointing at the end of this step, then stopping", file=sys.stderr,
@@ -77,7 +81,7 @@ class StopOnSignal:
 
 @contextmanager
 def signals_blocked():
-    """SIGTERM and SIGUSR2 blocked while processes start (they inherit the mask); delivered here afterwards."""
+    """The signals blocked while processes start (they inherit the mask); delivered here afterwards."""
     old = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
     try:
         yield

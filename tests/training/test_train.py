@@ -631,3 +631,25 @@ def test_a_run_saved_before_new_keys_resumes_with_their_defaults(tmp_path):
     given = resume_config(composed, path, overrides=["collector.flip_current_v=0.25"])
     resumed = with_new_keys(given, compose_tiny(["collector.flip_current_v=0.25"]))
     assert resumed.collector.flip_current_v == 0.25
+
+
+@pytest.mark.slow
+def test_ctrl_c_checkpoints_at_the_steps_end_and_resume_records_where_it_went_on(tmp_path):
+    """SIGINT to the process group, as a terminal's Ctrl-C: the workers are not killed under the learner."""
+    run_dir = tmp_path / "run"
+    args = [*TINY, "collector.total_frames=1200", "eval.every_frames=0"]
+    env = dict(os.environ, MUJOCO_GL="egl", PYOPENGL_PLATFORM="egl", AUV_NO_PROGRESS="1")
+    proc = subprocess.Popen([PY, "-m", "auv_torchrl.train", *args, f"hydra.run.dir={run_dir}"], cwd=REPO,
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)  # fmt: skip
+    _wait_for(lambda: _progress(run_dir).get("frames", 0) >= 500, 240)
+    os.killpg(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + signal.SIGINT, out[-2000:] + err[-3000:]
+    stopped = _progress(run_dir)["frames"]
+    assert f"auv-train: stopped by SIGINT at {stopped} frames" in err
+    assert "Traceback" not in err  # one message, no worker dying under it
+    assert (run_dir / "checkpoints" / f"checkpoint-{stopped:012d}").is_dir()
+    proc = run_train([f"resume={run_dir}"], tmp_path / "again")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert _progress(run_dir)["resumed_from_frames"] == stopped

@@ -115,6 +115,10 @@ def _summary_line(summary: dict) -> str:
 _app = hydra.main(config_path=str(CONF_DIR), config_name="config", version_base="1.3")(train_task)
 
 
+# launchers whose jobs run on other machines: their devices are checked there, at the job's start
+REMOTE_LAUNCHERS = ("slurm", "submitit_slurm", "ray", "ray_aws")
+
+
 def _precheck(argv: list[str]) -> None:
     """Overrides that do not compose, or settings that cannot work together (a device this machine lacks, a
     logger whose package is missing, a recipe that contradicts itself, ...): exit 2 with one line, before Hydra
@@ -124,9 +128,13 @@ def _precheck(argv: list[str]) -> None:
     from auv_torchrl.training.recipe import check_recipe
     from auv_torchrl.training.validate import check_devices
 
+    remote = any(a.startswith("hydra/launcher=") and a.split("=", 1)[1] in REMOTE_LAUNCHERS for a in argv)
     for cfg in precheck_overrides(argv, "config", "auv-train"):
         try:
-            check_devices(cfg) if cfg.resume else check_recipe(cfg)
+            if cfg.resume:
+                remote or check_devices(cfg)
+            else:
+                check_recipe(cfg, devices=not remote)
         except AUVTorchRLError as exc:
             print(f"auv-train: error: {exc}", file=sys.stderr, flush=True)
             sys.exit(2)

@@ -26,8 +26,8 @@ def make_checkpointer(
     cfg: DictConfig, agents, state: dict, replay, logger, ckpt_dir: Path, resume_path: str | Path | None
 ) -> RunCheckpointer:
     """The run's rotating checkpoints in `ckpt_dir`: config, agents, their optimizers, `state` (the run's
-    counters), the global RNG, with checkpoint.save_buffer the replay, and the logger. With `resume_path`,
-    everything is restored from it first."""
+    counters), the global RNG, the replay (with checkpoint.save_buffer; else only in a checkpoint written on
+    preemption, `runner.exclude` emptied), and the logger. With `resume_path`, everything in it is restored."""
     ckpt = Checkpoint(
         config=OmegaConf.to_container(cfg, resolve=False),
         agents=agents,
@@ -35,8 +35,7 @@ def make_checkpointer(
         run_state=state,
         rng=GlobalRNGState(),
     )
-    if bool(cfg.checkpoint.save_buffer):
-        ckpt.register("replay_buffer", replay)
+    ckpt.register("replay_buffer", replay)  # without checkpoint.save_buffer only in a preemption's checkpoint
     if logger is not None:
         ckpt.register("logger", logger)
     runner = RunCheckpointer(
@@ -44,6 +43,7 @@ def make_checkpointer(
         directory=ckpt_dir,
         interval=int(cfg.checkpoint.every_frames),
         keep_last=int(cfg.checkpoint.keep),
+        exclude=() if bool(cfg.checkpoint.save_buffer) else ("replay_buffer",),
         resume_path=resume_path,
         optional=("logger", "replay_buffer"),
     )
@@ -54,6 +54,23 @@ def make_checkpointer(
             raise CheckpointError(f"cannot restore checkpoint {runner.resume_path}: {exc}") from None
         runner.rotation.directory = ckpt_dir  # keep saving in this run's checkpoints/
     return runner
+
+
+def checkpoint_frames(path: Path) -> int | None:
+    """The frames a rotation entry (checkpoint-000000230000) was written at, or None."""
+    suffix = path.name.rsplit("-", 1)[-1]
+    return int(suffix) if suffix.isdigit() else None
+
+
+def drop_off_schedule(ckpt_dir: Path, every: int) -> None:
+    """Remove the checkpoints not on a multiple of `every` frames (written on preemption), so that the kept
+    ones, the recipes' candidates, are the same whether or when a run was interrupted."""
+    import shutil
+
+    for entry in ckpt_dir.glob("checkpoint-*"):
+        frames = checkpoint_frames(entry)
+        if frames is not None and frames % every:
+            shutil.rmtree(entry, ignore_errors=True)
 
 
 def resolve_resume(path: str | Path) -> Path:

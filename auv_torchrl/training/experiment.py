@@ -22,7 +22,12 @@ from auv_torchrl.training.builders import (
     shutdown_collector,
     start_collector,
 )
-from auv_torchrl.training.checkpoints import load_init_agents, make_checkpointer, read_logger_state
+from auv_torchrl.training.checkpoints import (
+    drop_off_schedule,
+    load_init_agents,
+    make_checkpointer,
+    read_logger_state,
+)
 from auv_torchrl.training.logging import make_logger, restore_wandb_mode
 from auv_torchrl.training.memory import retain_freed_memory
 from auv_torchrl.training.preempt import StopOnSignal, signals_blocked
@@ -152,7 +157,10 @@ class Experiment:
                     self._maybe_checkpoint()
                     if self.stop.requested:
                         self._stop()
-                return self._finish()
+                summary = self._finish()
+                if self.stop.requested:  # during the final round: done, but the caller must stop (requeue)
+                    raise self.stop.preempted(self.state["frames"], "(the final one)")
+                return summary
         finally:
             self._close()
 
@@ -273,13 +281,18 @@ class Experiment:
         self.clock.lap("other")
 
     def _maybe_checkpoint(self) -> None:
-        """A checkpoint where the frames passed checkpoint.every_frames (RunCheckpointer's interval)."""
-        self.runner.save(self.state["frames"])
+        """A checkpoint on each multiple of checkpoint.every_frames (a preemption's off-schedule one goes first:
+        the kept checkpoints do not depend on whether the run was interrupted)."""
+        every, frames = int(self.cfg.checkpoint.every_frames), self.state["frames"]
+        if frames % every == 0:
+            drop_off_schedule(self.run_dir / "checkpoints", every)
+            self.runner.save(frames, force=True)
         self.clock.lap("checkpoint")
 
     def _stop(self) -> None:
         """A signal asked to stop: checkpoint the state as of the last whole step, raise Preempted."""
         frames = self.state["frames"]
+        self.runner.exclude = frozenset()  # with the replay: the resumed run goes on with the same buffer
         path = self.runner.save(frames, force=True) or self.runner.rotation.latest()
         raise self.stop.preempted(frames, str(path))
 
@@ -288,17 +301,26 @@ class Experiment:
         if self.evaluator is None:
             return None
         while self.evaluator.pending:
-            res = self.evaluator.wait(timeout=600)
+            res = self._wait_eval(600)
             if res is None:  # no round came back in time: go on without it, never hang here
                 break
             log_eval(self.logger, res)
         final = None
-        if self._trigger_eval(self.state["frames"]):
-            final = self.evaluator.wait(timeout=3600)
+        if not self.stop.requested and self._trigger_eval(self.state["frames"]):
+            final = self._wait_eval(3600)
             if final is not None:
                 log_eval(self.logger, final)
                 self.state["last_eval"] = final["mean_success_rate"]
         return final
+
+    def _wait_eval(self, seconds: float) -> dict | None:
+        """The evaluator's round, or None after `seconds` or once a signal asked to stop."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end and not self.stop.requested:
+            res = self.evaluator.wait(timeout=min(5.0, max(end - time.monotonic(), 0.1)))
+            if res is not None:
+                return res
+        return None
 
     def _finish(self) -> dict:
         state = self.state

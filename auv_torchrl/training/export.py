@@ -19,7 +19,7 @@ from omegaconf import OmegaConf
 from auv_torchrl.agents.policy_io import save_policy
 from auv_torchrl.errors import CheckpointError
 from auv_torchrl.training.builders import make_agents, net_spec
-from auv_torchrl.training.checkpoints import load_agents, resolve_resume
+from auv_torchrl.training.checkpoints import checkpoint_frames, load_agents, resolve_resume
 
 
 def export_policy(checkpoint: str | Path, out_dir: str | Path) -> Path:
@@ -31,8 +31,7 @@ def export_policy(checkpoint: str | Path, out_dir: str | Path) -> Path:
     cfg = OmegaConf.load(cfg_file)
     agents = make_agents(cfg)
     load_agents(agents, ckpt)
-    suffix = ckpt.name.rsplit("-", 1)[-1]  # checkpoint-000000230000: the frames it was written at
-    frames = int(suffix) if suffix.isdigit() else None
+    frames = checkpoint_frames(ckpt)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(cfg_file, out / "config.yaml")

@@ -19,6 +19,7 @@ import json
 from pathlib import Path
 
 import yaml
+from filelock import FileLock, Timeout
 from omegaconf import DictConfig, OmegaConf
 
 from auv_torchrl.config import JOB_POLICIES, SELECTIONS
@@ -38,6 +39,18 @@ def run_job(cfg: DictConfig, job_dir: str | Path) -> dict:
     job, r = Path(job_dir), cfg.recipe
     stage_root = Path(r.stage_dir) if r.stage_dir else job.parent / "stages"
     claim(job, cfg)
+    lock = FileLock(job / ".job.lock")  # held while the job runs: a second process on this job dir is refused
+    try:
+        lock.acquire(timeout=0)
+    except Timeout:
+        raise ConfigError(f"{job} is being run by another process (its .job.lock is held)") from None
+    try:
+        return _run(cfg, job, r, stage_root, train)
+    finally:
+        lock.release()
+
+
+def _run(cfg: DictConfig, job: Path, r, stage_root: Path, train) -> dict:
     table1 = job / TABLE1
     if r.episodes and table1.is_file():
         print(f"auv-train: {table1} is there: the job is finished", flush=True)
@@ -74,9 +87,10 @@ def run_job(cfg: DictConfig, job_dir: str | Path) -> dict:
     return summary
 
 
-def check_recipe(cfg: DictConfig) -> None:
+def check_recipe(cfg: DictConfig, devices: bool = True) -> None:
     """ConfigError naming the first recipe setting that contradicts another; then every stage's training
-    config through check_config. At start-up, before anything is written."""
+    config through check_config (`devices`: also that this machine has the devices named). At start-up,
+    before anything is written."""
     from auv_torchrl.training.stages import stage_config
     from auv_torchrl.training.validate import check_config
 
@@ -85,6 +99,7 @@ def check_recipe(cfg: DictConfig) -> None:
         (r.policy in JOB_POLICIES, f"recipe.policy must be one of {' | '.join(JOB_POLICIES)}, got {r.policy!r}"),
         (r.select in SELECTIONS, f"recipe.select must be one of {' | '.join(SELECTIONS)}, got {r.select!r}"),
         (r.episodes >= 0, f"recipe.episodes must be >= 0 (0: no Table 1 evaluation), got {r.episodes}"),
+        (r.policy == "sac" or r.episodes >= 1, f"recipe.policy={r.policy} is evaluation only: it needs recipe.episodes >= 1"),
         (r.select == "none" or r.val_episodes >= 1, f"recipe.select={r.select} needs recipe.val_episodes >= 1"),
         (r.keep >= 1, f"recipe.keep must be >= 1, got {r.keep}"),
         (staged or r.start_frames == 0, "recipe.start_frames needs recipe.start_intensity (the start stage's current)"),
@@ -104,8 +119,8 @@ def check_recipe(cfg: DictConfig) -> None:
         if not ok:
             raise ConfigError(msg)
     if r.policy == "sac":
-        check_config(cfg if not staged else stage_config(cfg))
-        check_config(job_config(cfg, {"start": "stage"} if staged else None))
+        check_config(cfg if not staged else stage_config(cfg), devices=devices)
+        check_config(job_config(cfg, {"start": "stage"} if staged else None), devices=devices)
 
 
 def job_config(cfg: DictConfig, stage: dict | None) -> DictConfig:
@@ -160,10 +175,13 @@ def claim(job: Path, cfg: DictConfig) -> None:
     tmp.replace(path)
 
 
-def _diff(a, b, prefix: str = "") -> list[str]:
-    if isinstance(a, dict) and isinstance(b, dict):
+def _diff(mine, saved, prefix: str = "") -> list[str]:
+    """The dotted keys whose values differ; a key the saved job lacks (the schema grew since) is no
+    difference, as with a resume (train.with_new_keys)."""
+    if isinstance(mine, dict) and isinstance(saved, dict):
         out = []
-        for k in sorted(set(a) | set(b)):
-            out += _diff(a.get(k), b.get(k), f"{prefix}{k}.")
+        for k in sorted(set(mine) | set(saved)):
+            if k in saved:
+                out += _diff(mine.get(k), saved[k], f"{prefix}{k}.")
         return out
-    return [] if json.dumps(a) == json.dumps(b) else [prefix.rstrip(".")]
+    return [] if json.dumps(mine) == json.dumps(saved) else [prefix.rstrip(".")]

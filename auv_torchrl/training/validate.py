@@ -43,9 +43,11 @@ def check_devices(cfg: DictConfig) -> None:
     resolve_device("collector.policy_device", cfg.collector.policy_device, allow_auto=False)
 
 
-def check_config(cfg: DictConfig) -> None:
-    """Raise ConfigError naming the first incompatible setting."""
-    check_devices(cfg)
+def check_config(cfg: DictConfig, devices: bool = True) -> None:
+    """Raise ConfigError naming the first incompatible setting (`devices`: the devices too, which a job sent
+    to another machine is checked for there)."""
+    if devices:
+        check_devices(cfg)
     c, a, b, e, k = cfg.collector, cfg.algo, cfg.buffer, cfg.eval, cfg.checkpoint
     checks = [
         (c.num_workers >= 1, f"collector.num_workers must be >= 1, got {c.num_workers}"),

@@ -84,10 +84,8 @@ def test_smoke_sweep_end_to_end_with_baselines_report_and_a_rerun(tmp_path):
 def test_sigterm_checkpoints_the_running_job_and_the_rerun_resumes_it(tmp_path):
     sweep = tmp_path / "smoke"
     job = sweep / "sac_i1.0_s0"
-    args = (
-        "recipe.warm_frames=2000",
-        "hydra.launcher.n_jobs=1",
-    )  # one job at a time: the first finishes first
+    # one job at a time: the first finishes first; checkpoints every 300 frames, so the stop is off schedule
+    args = ("recipe.warm_frames=2000", "hydra.launcher.n_jobs=1", "checkpoint.every_frames=300")
     proc = _sweep(
         tmp_path, sweep, *args, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE
     )
@@ -115,6 +113,9 @@ def test_sigterm_checkpoints_the_running_job_and_the_rerun_resumes_it(tmp_path):
     _sweep(tmp_path, sweep, *args)
     progress = json.loads((job / "progress.json").read_text())
     assert progress["resumed_from_frames"] == stopped and progress["frames"] == 2000
+    # the stop's checkpoint went once the next scheduled one was there: the candidates of an uninterrupted job
+    kept = sorted(p.name for p in (job / "checkpoints").iterdir())
+    assert kept == [f"checkpoint-{f:012d}" for f in (1800, 2000)]
     assert first.stat().st_mtime_ns == done_at  # the finished job was not rerun
     assert "the job is finished" in _logs(sweep)["sac_i0.25_s0"]
     _check_table1(sweep, "sac", "sac-smoke")
@@ -142,7 +143,14 @@ def test_a_stage_builder_killed_leaves_no_stage_and_the_next_job_resumes_it(tmp_
                             stderr=subprocess.DEVNULL)  # fmt: skip
     stages = tmp_path / "stages"
     deadline = time.monotonic() + 300
-    while time.monotonic() < deadline and len(list(stages.glob("*/checkpoints/checkpoint-*"))) < 3:
+
+    def stage_frames():
+        try:
+            return max(json.loads(p.read_text())["frames"] for p in stages.glob("*/progress.json"))
+        except (OSError, ValueError):  # not there yet, or being replaced
+            return 0
+
+    while time.monotonic() < deadline and stage_frames() < 1000:  # of 3000, checkpoints every 100
         time.sleep(0.2)
     os.killpg(proc.pid, signal.SIGKILL)  # no chance to clean up: the lock goes with the process
     proc.wait(timeout=60)

@@ -122,6 +122,8 @@ class _Pool:
         proc.start()
         child.close()
         self.running[proc.sentinel] = (idx, overrides, proc, time.perf_counter(), parent)
+        if self.stop_signal is not None:  # the signal came while it started: it stops too
+            os.kill(proc.pid, signal.SIGTERM)
         print(f"auv-launcher: #{idx} {' '.join(filter_overrides(overrides))} (pid {proc.pid})", flush=True)
 
     def _finish(self, sentinel) -> None:
@@ -142,8 +144,9 @@ class _Pool:
         else:
             why = f"exited with code {proc.exitcode}" if ret is None else "failed"
             last = _last_line(job_dir)
-            print(f"auv-launcher: #{idx} {why} after {wall:.0f} s: {last or '(no output)'} "
-                  f"(log: {job_dir}/job.log)", file=sys.stderr, flush=True)  # fmt: skip
+            where = f"log: {job_dir}/job.log" if job_dir else "it stopped before its job dir was made"
+            print(f"auv-launcher: #{idx} {why} after {wall:.0f} s: {last or '(no output)'} ({where})",
+                  file=sys.stderr, flush=True)  # fmt: skip
             if ret is None:
                 ret = JobReturn(overrides=overrides, status=JobStatus.FAILED)
                 ret.return_value = JobFailed(f"job #{idx} ({' '.join(overrides)}) {why}: {last}")

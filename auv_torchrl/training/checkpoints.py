@@ -73,6 +73,11 @@ def drop_off_schedule(ckpt_dir: Path, every: int) -> None:
             shutil.rmtree(entry, ignore_errors=True)
 
 
+def newest_checkpoint(run_dir: Path) -> Path | None:
+    """The checkpoint a job resumes from (resolve_resume), or None where the run has none yet."""
+    return resolve_resume(run_dir) if any((run_dir / "checkpoints").glob("checkpoint-*")) else None
+
+
 def resolve_resume(path: str | Path) -> Path:
     """RUN_DIR (or its checkpoints/, or one checkpoint) -> the newest checkpoint; CheckpointError naming a missing
     or corrupt one (a corrupt newest checkpoint is an error, not silently skipped)."""

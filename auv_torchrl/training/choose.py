@@ -4,9 +4,6 @@ choice among them (training/select.py's rules), and the Table 1 evaluation, all 
 from __future__ import annotations
 
 import copy
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import torch
@@ -42,22 +39,14 @@ def evaluate_at(
 
 
 def export_kept(run_dir: Path) -> list[Path]:
-    """Each kept checkpoint of `run_dir` as RUN_DIR/select/<checkpoint>/policy.pt (kept from an earlier call;
-    each written in a temp dir and renamed, so none is half-written). Returns the export dirs, oldest first."""
-    ckpts = sorted(c for c in (run_dir / "checkpoints").glob("checkpoint-*") if c.is_dir())
+    """Each kept checkpoint of `run_dir` as RUN_DIR/select/<checkpoint>/policy.pt (kept from an earlier call:
+    export_policy writes config.yaml first and policy.pt atomically, so a policy.pt there is a whole export).
+    Returns the export dirs, oldest first."""
     out = []
-    for ckpt in ckpts:
+    for ckpt in sorted(c for c in (run_dir / "checkpoints").glob("checkpoint-*") if c.is_dir()):
         dest = run_dir / "select" / ckpt.name
         if not (dest / "policy.pt").is_file():
-            dest.parent.mkdir(parents=True, exist_ok=True)
-            tmp = Path(tempfile.mkdtemp(prefix=f".{ckpt.name}.", dir=dest.parent))
-            try:
-                export_policy(ckpt, tmp)
-                if dest.exists():
-                    shutil.rmtree(dest)
-                os.replace(tmp, dest)
-            finally:
-                shutil.rmtree(tmp, ignore_errors=True)
+            export_policy(ckpt, dest)
         out.append(dest)
     return out
 

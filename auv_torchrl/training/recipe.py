@@ -24,7 +24,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from auv_torchrl.config import JOB_POLICIES, SELECTIONS
 from auv_torchrl.errors import ConfigError
-from auv_torchrl.training.checkpoints import resolve_resume
+from auv_torchrl.training.checkpoints import newest_checkpoint
 from auv_torchrl.training.choose import choose, evaluate_at, export_kept, validate
 from auv_torchrl.training.stages import start_stage
 
@@ -71,7 +71,7 @@ def _run(cfg: DictConfig, job: Path, r, stage_root: Path, train) -> dict:
     stage = None if r.start_intensity is None else start_stage(cfg, stage_root, tagged("start"))
     summary = {"run_dir": str(job)}
     if not (job / "policy.pt").is_file():
-        resume = resolve_resume(job) if any((job / "checkpoints").glob("checkpoint-*")) else None
+        resume = newest_checkpoint(job)
         summary = tagged("warm" if stage else "train")(job_config(cfg, stage), job, resume)
     if not r.episodes and r.select == "none":
         return summary

@@ -16,7 +16,7 @@ from pathlib import Path
 from filelock import FileLock, Timeout
 from omegaconf import DictConfig, OmegaConf
 
-from auv_torchrl.training.checkpoints import resolve_resume
+from auv_torchrl.training.checkpoints import newest_checkpoint, resolve_resume
 from auv_torchrl.training.choose import export_kept, validate
 from auv_torchrl.training.progress import write_json
 from auv_torchrl.training.select import best_whole
@@ -71,7 +71,7 @@ def start_stage(cfg: DictConfig, root: Path, train) -> dict:
 
 def _build(stage: DictConfig, run_dir: Path, train) -> None:
     if not (run_dir / "policy.pt").is_file():
-        resume = resolve_resume(run_dir) if any((run_dir / "checkpoints").glob("checkpoint-*")) else None
+        resume = newest_checkpoint(run_dir)
         print(f"auv-train: start stage in {run_dir} ({'resumed' if resume else 'new'})", flush=True)
         train(stage, run_dir, resume)
     start = resolve_resume(run_dir)  # the newest kept checkpoint, unless the recipe chooses on validation

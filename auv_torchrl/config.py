@@ -130,10 +130,13 @@ class RecipeConfig:
     warmup_updates: int = MISSING  # a warm start's first updates train the critics only
     flip: float = MISSING  # every stage's collector.flip_current_v
     select: str = MISSING  # SELECTIONS
-    val_episodes: int = MISSING  # validation episodes per candidate checkpoint (select != none)
+    val_episodes: int = MISSING  # validation episodes per candidate checkpoint and intensity (select != none)
+    val_intensities: list[float] | None = MISSING  # where candidates are validated; None: the job's intensity
     val_seed_offset: int = MISSING  # their env seeds: seed + val_seed_offset + k, away from Table 1's
     keep: int = MISSING  # kept checkpoints of every stage (checkpoint.keep): the selection's candidates
     episodes: int = MISSING  # Table 1 episodes at the job's intensity (eval/table1.json); 0: none
+    # where the chosen policy plays its Table 1 episodes (eval/table1_i<X>.json each); None: the job's intensity
+    eval_intensities: list[float] | None = MISSING
     stage_dir: str | None = MISSING  # the start stages' cache; None: stages/ beside the job dir
 
 
@@ -159,7 +162,7 @@ class TrainConfig:
 @dataclass
 class EvaluateConfig:
     seed: int = MISSING
-    policy: str = MISSING  # random | los | checkpoint
+    policy: str = MISSING  # random | los | checkpoint | pretrained
     checkpoint: str | None = MISSING
     label: str | None = MISSING  # auv-report's row group for this result; None: from the policy and its run
     env: EnvConfig = MISSING

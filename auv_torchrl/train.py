@@ -97,14 +97,18 @@ def train_task(cfg: DictConfig) -> dict:
     return summary
 
 
+def _table1_line(path: str) -> str:
+    res = json.loads(Path(path).read_text())
+    rates = ", ".join(f"AUV{i + 1} {a['success_rate']:.2%}" for i, a in enumerate(res["per_agent"]))
+    return (f"{res['mean_success_rate']:.2%} success ({rates}) over {res['episodes']} Table 1 episodes at "
+            f"{res['intensity']} m/s: {path}")  # fmt: skip
+
+
 def _summary_line(summary: dict) -> str:
     final = summary.get("final_eval")
     where = f"run dir {summary['run_dir']}"
     if "table1" in summary:
-        res = json.loads(Path(summary["table1"]).read_text())
-        rates = ", ".join(f"AUV{i + 1} {a['success_rate']:.2%}" for i, a in enumerate(res["per_agent"]))
-        return (f"{res['mean_success_rate']:.2%} success ({rates}) over {res['episodes']} Table 1 episodes at "
-                f"{res['intensity']} m/s; {summary['table1']}")  # fmt: skip
+        return "; ".join(_table1_line(path) for path in summary["table1"])
     if final is not None:
         rates = ", ".join(f"AUV{i + 1} {a['success_rate']:.2f}" for i, a in enumerate(final["per_agent"]))
         return (f"{summary['frames']} frames; final success {final['mean_success_rate']:.2f} ({rates}) over "

@@ -4,8 +4,10 @@ With recipe.start_intensity the job's agents start from the shared start stage (
 checkpoint best on validation at the start intensity (recipe.select != none) or its last. The job then trains
 recipe.warm_frames at its own current.intensity (critics first, recipe.warmup_updates), or, without a start stage,
 collector.total_frames from scratch. recipe.select picks the policy among the stage's and the job's kept
-checkpoints on recipe.val_episodes validation episodes at the job's intensity; recipe.episodes Table 1 episodes of
-it go to JOB_DIR/eval/table1.json (the eval JSON). A los or random job (recipe.policy) only evaluates.
+checkpoints on recipe.val_episodes validation episodes at the job's intensity (or at each of
+recipe.val_intensities, scored by the mean); recipe.episodes Table 1 episodes of it go to JOB_DIR/eval/table1.json
+(the eval JSON), or with recipe.eval_intensities to eval/table1_i<X>.json at each. A los or random job
+(recipe.policy) only evaluates.
 
 The job dir holds job.yaml, the job's config. Run again with the same config, a finished job (its table1.json,
 or its policy.pt where recipe.episodes is 0) is skipped and an unfinished one resumes from its last checkpoint;
@@ -33,7 +35,7 @@ TABLE1 = Path("eval") / "table1.json"
 
 
 def run_job(cfg: DictConfig, job_dir: str | Path) -> dict:
-    """The job in `job_dir`; returns its summary (training's, with "table1" the eval JSON's path if any)."""
+    """The job in `job_dir`; returns its summary (training's, with "table1" the eval JSONs' paths if any)."""
     from auv_torchrl.training.experiment import train
 
     job, r = Path(job_dir), cfg.recipe
@@ -50,14 +52,24 @@ def run_job(cfg: DictConfig, job_dir: str | Path) -> dict:
         lock.release()
 
 
+def table1_files(cfg: DictConfig, job: Path) -> dict[float, Path]:
+    """The job's Table 1 results by intensity: eval/table1.json, or eval/table1_i<X>.json for each of
+    recipe.eval_intensities."""
+    if cfg.recipe.eval_intensities is None:
+        return {float(cfg.current.intensity): job / TABLE1}
+    return {float(x): job / "eval" / f"table1_i{float(x)}.json" for x in cfg.recipe.eval_intensities}
+
+
 def _run(cfg: DictConfig, job: Path, r, stage_root: Path, train) -> dict:
-    table1 = job / TABLE1
-    if r.episodes and table1.is_file():
-        print(f"auv-train: {table1} is there: the job is finished", flush=True)
-        return {"run_dir": str(job), "table1": str(table1), "skipped": True}
+    tables = table1_files(cfg, job)
+    done = {"run_dir": str(job), "table1": [str(p) for p in tables.values()]}
+    if r.episodes and all(p.is_file() for p in tables.values()):
+        print(f"auv-train: {', '.join(done['table1'])} there: the job is finished", flush=True)
+        return {**done, "skipped": True}
     if r.policy != "sac":
-        evaluate_at(cfg, str(r.policy), cfg.current.intensity, r.episodes, cfg.eval.seed_offset, table1)
-        return {"run_dir": str(job), "table1": str(table1)}
+        for inten, out in tables.items():
+            evaluate_at(cfg, str(r.policy), inten, r.episodes, cfg.eval.seed_offset, out)
+        return done
 
     def tagged(stage_name):
         tags = (
@@ -80,10 +92,10 @@ def _run(cfg: DictConfig, job: Path, r, stage_root: Path, train) -> dict:
         policy = choose(cfg, validation(cfg, job, stage), job / "chosen")
     if r.episodes:
         label = "sac" if r.name == "plain" else f"sac-{r.name}"  # auv-report's row group
-        evaluate_at(
-            cfg, "checkpoint", cfg.current.intensity, r.episodes, cfg.eval.seed_offset, table1, policy, label
-        )
-        summary["table1"] = str(table1)
+        for inten, out in tables.items():
+            if not out.is_file():
+                evaluate_at(cfg, "checkpoint", inten, r.episodes, cfg.eval.seed_offset, out, policy, label)
+        summary["table1"] = done["table1"]
     return summary
 
 
@@ -101,6 +113,8 @@ def check_recipe(cfg: DictConfig, devices: bool = True) -> None:
         (r.episodes >= 0, f"recipe.episodes must be >= 0 (0: no Table 1 evaluation), got {r.episodes}"),
         (r.policy == "sac" or r.episodes >= 1, f"recipe.policy={r.policy} is evaluation only: it needs recipe.episodes >= 1"),
         (r.select == "none" or r.val_episodes >= 1, f"recipe.select={r.select} needs recipe.val_episodes >= 1"),
+        (r.val_intensities is None or len(r.val_intensities) >= 1, "recipe.val_intensities: give a list of m/s, or null"),
+        (r.eval_intensities is None or len(r.eval_intensities) >= 1, "recipe.eval_intensities: give a list of m/s, or null"),
         (r.keep >= 1, f"recipe.keep must be >= 1, got {r.keep}"),
         (staged or r.start_frames == 0, "recipe.start_frames needs recipe.start_intensity (the start stage's current)"),
         (staged or r.warm_frames is None, "recipe.warm_frames needs recipe.start_intensity (a warm start from the stage)"),
@@ -135,18 +149,20 @@ def job_config(cfg: DictConfig, stage: dict | None) -> DictConfig:
 
 
 def validation(cfg: DictConfig, job: Path, stage: dict | None) -> list[Path]:
-    """Validation results at the job's intensity of every candidate: the stage's kept checkpoints, then the
-    job's. Those of the stage are written in the job dir (JOB/select/stage-<checkpoint>.json): jobs only read
-    the stage, except that at its own intensity its results are there already."""
-    inten = float(cfg.current.intensity)
+    """Validation results of every candidate at the job's intensity (or at each of recipe.val_intensities): the
+    stage's kept checkpoints, then the job's. Those of the stage are written in the job dir
+    (JOB/select/stage-<checkpoint>_i<X>.json): jobs only read the stage, except that at its own intensity its
+    results are there already."""
+    given = cfg.recipe.val_intensities
+    intensities = [float(cfg.current.intensity)] if given is None else [float(x) for x in given]
     results = []
-    for cand in [] if stage is None else stage["candidates"]:
-        own = cand / f"validation_i{inten}.json"
-        results.append(
-            own if own.is_file() else validate(cfg, cand, inten, job / "select" / f"stage-{cand.name}.json")
-        )
-    for cand in export_kept(job):
-        results.append(validate(cfg, cand, inten, cand / f"validation_i{inten}.json"))
+    for inten in intensities:
+        for cand in [] if stage is None else stage["candidates"]:
+            own = cand / f"validation_i{inten}.json"
+            mine = job / "select" / f"stage-{cand.name}_i{inten}.json"
+            results.append(own if own.is_file() else validate(cfg, cand, inten, mine))
+        for cand in export_kept(job):
+            results.append(validate(cfg, cand, inten, cand / f"validation_i{inten}.json"))
     return results
 
 

@@ -63,24 +63,51 @@ def choose(cands: list[dict]) -> list[int]:
 
 
 def read_candidates(results: list) -> list[dict]:
-    """Every result read and checked: trained checkpoints, evaluated on the same episodes."""
+    """Every result read and checked: trained checkpoints, evaluated on the same episodes. Results of one
+    policy at several intensities make one candidate, scored by its means over them."""
     if not results:
         raise CheckpointError("select: no validation results given")
-    cands = [read_candidate(Path(p)) for p in results]
-    for c in cands:
+    groups: dict[Path, list[dict]] = {}
+    for p in results:
+        c = read_candidate(Path(p))
         if c["kind"] != "checkpoint":
             raise CheckpointError(
                 f"select: {c['json']} evaluated policy={c['kind']}, not a trained checkpoint"
             )
-        for key, val in c["same"].items():
-            if val != cands[0]["same"][key]:
-                raise CheckpointError(
-                    f"select: {c['json']} and {cands[0]['json']} were not evaluated on the same episodes "
-                    f"({key}: {val!r} vs {cands[0]['same'][key]!r})"
-                )
-        if len(c["per_agent"]) != len(cands[0]["per_agent"]):
-            raise CheckpointError(f"select: {c['json']} has another number of AUVs than {cands[0]['json']}")
+        groups.setdefault(c["policy"], []).append(c)
+    cands = [_combined(sorted(g, key=lambda c: c["same"]["intensity"])) for g in groups.values()]
+    first = cands[0]
+    for c in cands:
+        if [r["intensity"] for r in c["same"]] != [r["intensity"] for r in first["same"]]:
+            raise CheckpointError(
+                f"select: {c['json']} and {first['json']} were not evaluated at the same intensities"
+            )
+        for mine, theirs in zip(c["same"], first["same"], strict=True):
+            for key, val in mine.items():
+                if val != theirs[key]:
+                    raise CheckpointError(
+                        f"select: {c['json']} and {first['json']} were not evaluated on the same episodes "
+                        f"({key}: {val!r} vs {theirs[key]!r})"
+                    )
+        if len(c["per_agent"]) != len(first["per_agent"]):
+            raise CheckpointError(f"select: {c['json']} has another number of AUVs than {first['json']}")
     return cands
+
+
+def _combined(results: list[dict]) -> dict:
+    """One candidate from its results at distinct intensities: per-AUV and mean success averaged over them."""
+    inten = [r["same"]["intensity"] for r in results]
+    if len(set(inten)) != len(inten):
+        raise CheckpointError(f"select: {results[0]['policy']} has two results at one intensity ({inten})")
+    n = len(results)
+    per_agent = [sum(r["per_agent"][i] for r in results) / n for i in range(len(results[0]["per_agent"]))]
+    return {
+        **results[0],
+        "json": ", ".join(r["json"] for r in results),
+        "per_agent": per_agent,
+        "mean": sum(r["mean"] for r in results) / n,
+        "same": [r["same"] for r in results],
+    }
 
 
 def best_whole(results: list) -> Path:
@@ -97,7 +124,7 @@ def select_agents(out_dir: str | Path, results: list) -> dict:
         raise CheckpointError(f"select: no training config at {first_cfg}")
     chosen = {
         "rule": "per AUV: highest validation success rate; ties: higher mean, then the later candidate",
-        **{k: cands[0]["same"][k] for k in (*SAME, "seed_offset")},
+        **_episodes(cands[0]),
         "agents": [
             {"policy": str(cands[c]["policy"]), "validation": cands[c]["json"],
              "success_rate": cands[c]["per_agent"][i], "mean_success_rate": cands[c]["mean"]}
@@ -125,6 +152,12 @@ def select_agents(out_dir: str | Path, results: list) -> dict:
         if tmp.exists():
             shutil.rmtree(tmp)
     return chosen
+
+
+def _episodes(cand: dict) -> dict:
+    """The validation episodes' keys: one value, or a list over the intensities of a combined candidate."""
+    rows = cand["same"]
+    return {k: rows[0][k] if len(rows) == 1 else [r[k] for r in rows] for k in (*SAME, "seed_offset")}
 
 
 def _run_dir(policy: Path) -> Path:

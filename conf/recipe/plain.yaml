@@ -14,7 +14,9 @@ warmup_updates: 0       # a warm start's first updates train the critics only (a
 flip: 0.5               # collector.flip_current_v of every stage: the chance a training current's v is negated
 select: none            # none: the final policy | policy: the best kept checkpoint | agent: the best per AUV
 val_episodes: 50        # select: validation episodes per kept checkpoint, at the job's intensity
+val_intensities: null   # where candidates are validated (their mean over them decides); null: the job's intensity
 val_seed_offset: 2000000  # their env seeds: seed + this + k (Table 1's: eval.seed_offset, 1000000)
 keep: 2                 # kept checkpoints of every stage (checkpoint.keep)
 episodes: 0             # Table 1 episodes of the chosen policy at the job's intensity (eval/table1.json)
+eval_intensities: null  # a list: those episodes at each of them instead (eval/table1_i<X>.json)
 stage_dir: null         # the start stages' cache, a folder per config hash; null: stages/ beside the job dir

@@ -46,6 +46,16 @@ def test_experiment_table1_is_the_default_recipe_in_one_sweep_dir():
     check_recipe(cfg)
 
 
+def test_robust_preset_is_one_run_chosen_over_the_four_intensities():
+    cfg = _compose(["experiment=robust"])
+    c, r = cfg.collector, cfg.recipe
+    assert (c.total_frames, c.start_intensity, c.start_frames) == (360000, 0.5, 240000)
+    assert list(cfg.current.intensity_range) == [0.25, 1.2] and r.start_intensity is None
+    assert (r.select, r.keep, r.val_episodes, r.episodes) == ("policy", 3, 50, 150)
+    assert list(r.val_intensities) == list(r.eval_intensities) == [0.25, 0.5, 0.75, 1.0]
+    check_recipe(cfg)
+
+
 def test_plain_recipe_is_make_train():
     cfg = _compose([])
     assert cfg.recipe.name == "plain" and cfg.recipe.start_intensity is None
@@ -67,6 +77,9 @@ def test_plain_recipe_is_make_train():
         (["experiment=table1", "recipe.val_episodes=0"], "recipe.select=agent needs recipe.val_episodes"),
         (["collector.flip_current_v=0"], "contradicts recipe.flip=0.5: set recipe.flip"),
         (["experiment=table1", "recipe.start_frames=100"], "collector.total_frames=100 is smaller"),
+        (["experiment=robust", "recipe.val_intensities=[]"], "recipe.val_intensities: give a list of m/s, or null"),
+        (["experiment=robust", "recipe.eval_intensities=[]"], "recipe.eval_intensities: give a list"),
+        (["experiment=robust", "collector.start_frames=400000"], "collector.start_frames"),
     ],
 )  # fmt: skip
 def test_contradictory_settings_are_named(overrides, message):

@@ -466,22 +466,50 @@ def test_export_of_a_missing_checkpoint_is_named_and_writes_nothing(tmp_path, ca
     assert "odd number of paths" in capsys.readouterr().err and not (tmp_path / "out").exists()
 
 
-def _validated(tiny_run, tmp_path, ckpt: str, offset=2000000):
-    """Export one of the tiny run's checkpoints and evaluate it with auv-eval's own code (2 episodes)."""
+def _validated(tiny_run, tmp_path, ckpt: str, offset=2000000, intensity=0.5, name="val.json"):
+    """Export one of the tiny run's checkpoints (once) and evaluate it with auv-eval's own code (2 episodes)."""
     from auv_torchrl.config import compose
     from auv_torchrl.evaluate import run
     from auv_torchrl.training.export import export_policy
 
     out = tmp_path / f"{ckpt}_{offset}"
-    export_policy(tiny_run[0] / "checkpoints" / f"checkpoint-{int(ckpt):012d}", out)
+    if not (out / "policy.pt").is_file():
+        export_policy(tiny_run[0] / "checkpoints" / f"checkpoint-{int(ckpt):012d}", out)
     cfg = compose(
-        ["policy=checkpoint", "eval.episodes=2", f"eval.seed_offset={offset}", f"eval.output={out}/val.json",
-         "env.camera.size=16", "env.max_steps=40"],
+        ["policy=checkpoint", "eval.episodes=2", f"eval.seed_offset={offset}", f"eval.output={out}/{name}",
+         "env.camera.size=16", "env.max_steps=40", f"current.intensity={intensity}"],
         config_name="evaluate",
     )  # fmt: skip
     cfg.checkpoint = str(out / "policy.pt")
     run(cfg)
     return out
+
+
+def test_best_whole_candidate_over_several_intensities_by_its_mean(tiny_run, tmp_path, capsys):
+    """Results of one candidate at several intensities make one score, their mean: the candidate best at
+    one intensity loses to the one best over both; a candidate missing an intensity is refused."""
+    from auv_torchrl.training.select import main
+
+    p200, p400 = (_validated(tiny_run, tmp_path, c, intensity=0.25, name="v25.json") for c in ("200", "400"))
+    for p in (p200, p400):
+        _validated(tiny_run, tmp_path, p.name.split("_")[0], intensity=1.0, name="v100.json")
+    a25 = _with_rates(p200 / "v25.json", [1.0, 1.0, 1.0], tmp_path / "a25.json")
+    b25 = _with_rates(p400 / "v25.json", [0.5, 1.0, 0.5], tmp_path / "b25.json")
+    a100 = _with_rates(p200 / "v100.json", [0.0, 0.5, 0.0], tmp_path / "a100.json")
+    b100 = _with_rates(p400 / "v100.json", [1.0, 0.5, 1.0], tmp_path / "b100.json")
+    capsys.readouterr()
+    assert main(["--best", str(a25), str(b25)]) == 0
+    assert capsys.readouterr().out.strip() == str(p200)  # 0.25 m/s alone: 200
+    assert main(["--best", str(a25), str(a100), str(b25), str(b100)]) == 0
+    assert capsys.readouterr().out.strip() == str(p400)  # mean over both: 0.5 vs 0.83
+    assert main([str(tmp_path / "sel"), str(a25), str(a100), str(b25), str(b100)]) == 0
+    chosen = json.loads((tmp_path / "sel" / "chosen.json").read_text())
+    assert chosen["intensity"] == [0.25, 1.0] and len(chosen["candidates"]) == 2
+    assert [x["success_rate"] for x in chosen["agents"]] == [0.75, 0.75, 0.75]  # AUV2: a tie, the later
+    assert main(["--best", str(a25), str(a100), str(b25)]) == 2
+    assert "not evaluated at the same intensities" in capsys.readouterr().err
+    assert main(["--best", str(a25), str(a25), str(b25), str(b100)]) == 2
+    assert "two results at one intensity" in capsys.readouterr().err
 
 
 def _with_rates(path: Path, rates, dest: Path) -> Path:
@@ -555,6 +583,7 @@ def test_per_auv_choice_bad_input_is_named_and_writes_nothing(tiny_run, tmp_path
     # another current group (beyond the intensity) is other episodes too
     res = json.loads((p200 / "val.json").read_text())
     res["config"]["current"] = {**res["config"]["current"], "scale": 2.0}
+    res["config"]["checkpoint"] = str(other / "policy.pt")
     (tmp_path / "cur.json").write_text(json.dumps(res))
     assert main([str(out), str(p200 / "val.json"), str(tmp_path / "cur.json")]) == 2
     assert "(current: " in capsys.readouterr().err
@@ -653,3 +682,20 @@ def test_ctrl_c_checkpoints_at_the_steps_end_and_resume_records_where_it_went_on
     proc = run_train([f"resume={run_dir}"], tmp_path / "again")
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert _progress(run_dir)["resumed_from_frames"] == stopped
+
+
+def test_ship_puts_policy_config_and_source_into_the_package_dir(tiny_run, tmp_path, capsys):
+    from auv_torchrl.agents.policy_io import read_policy_file
+    from auv_torchrl.training.ship import main
+
+    run_dir, dest = tiny_run[0], tmp_path / "pretrained"
+    args = [str(run_dir), "--command", "auv-train x", "--chosen", "last", "--dest", str(dest)]
+    assert main([*args, "--commit", "abc"]) == 2 and "40-hex" in capsys.readouterr().err
+    assert not dest.exists()
+    assert main([*args, "--commit", "0" * 40]) == 0
+    source = json.loads((dest / "SOURCE.json").read_text())
+    shipped, trained = read_policy_file(dest / "policy.pt"), read_policy_file(run_dir / "policy.pt")
+    assert source["frames"] == trained["meta"]["frames"] == 400 and source["command"] == "auv-train x"
+    assert all(torch.equal(shipped["state_dict"][k], v) for k, v in trained["state_dict"].items())
+    assert (dest / "config.yaml").read_text() == (run_dir / "config.yaml").read_text()
+    assert sorted(p.name for p in dest.iterdir()) == ["SOURCE.json", "config.yaml", "policy.pt"]

@@ -90,6 +90,7 @@ ROBUST = [
 ]  # fmt: skip
 
 
+@pytest.mark.slow
 def test_robust_job_chooses_one_policy_over_intensities_and_evaluates_it_at_each(tmp_path):
     from auv_torchrl.training.select import best_whole
 

@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 export MUJOCO_GL ?= egl
 export PYOPENGL_PLATFORM ?= egl
 
-.PHONY: install test test-all lint train sweep baselines smoke report bench clean
+.PHONY: install test test-all lint train sweep robust baselines smoke report bench clean
 
 $(STAMP): pyproject.toml setup.py
 	@test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -32,6 +32,10 @@ train: $(STAMP)
 # Table 1 as one Hydra multirun (docs/REPORTING.md); rerun the same line to continue an interrupted sweep
 sweep: $(STAMP)
 	$(BIN)/auv-train -m experiment=table1 current.intensity=0.25,0.5,0.75,1.0 seed=0 $(ARGS)
+
+# one policy for every current, the one that ships (docs/RESULTS.md): SEED=1 for another training seed
+robust: $(STAMP)
+	$(BIN)/auv-train -m experiment=robust seed=$(or $(SEED),0) $(ARGS)
 
 baselines: $(STAMP)
 	$(BIN)/auv-train -m experiment=table1 recipe.policy=los,random current.intensity=0.25,0.5,0.75,1.0 seed=0 $(ARGS)

@@ -111,6 +111,7 @@ class EvalConfig:
     output: str | None = MISSING
     seed_offset: int = MISSING  # eval seeds/routes never overlap training ones
     video: bool = MISSING
+    torch_threads: int = MISSING  # auv-eval's intra-op threads: an episode is single-threaded work
 
 
 SELECTIONS = ("none", "policy", "agent")  # the final policy | the best kept checkpoint | the best one per AUV

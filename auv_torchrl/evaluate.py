@@ -1,6 +1,8 @@
-"""auv-eval: evaluate a policy (random | los | checkpoint) on held-out routes and seeds, write the eval JSON.
+"""auv-eval: evaluate a policy (random | los | checkpoint | pretrained) on held-out routes and seeds, write the
+eval JSON.
 
     auv-eval policy=los current.intensity=0.5 eval.episodes=150 seed=0 eval.output=results/los_0.5.json
+    auv-eval policy=pretrained current.intensity=1.0    # the policy shipped in the package (agents/pretrained/)
     python -m auv_torchrl.evaluate policy=checkpoint checkpoint=runs/x/ckpt
 
 Episode k runs on env seed `seed + eval.seed_offset + k` (routes and currents drawn from it), so evaluation
@@ -24,7 +26,7 @@ from omegaconf import DictConfig, OmegaConf, open_dict  # noqa: E402
 from auv_torchrl.config import CONF_DIR, register_configs  # noqa: E402
 from auv_torchrl.errors import AUVTorchRLError, CheckpointError, ConfigError  # noqa: E402
 
-POLICY_CHOICES = ("random", "los", "checkpoint")
+POLICY_CHOICES = ("random", "los", "checkpoint", "pretrained")
 RUN_DIR_FILE = "eval.json"
 # `checkpoint=PATH` on the command line: conf/checkpoint/ is also a config group (training's), so Hydra would
 # read it as a group choice; main() passes it on as `+_checkpoint=PATH` (a sweep `a,b` stays a sweep) and
@@ -36,8 +38,14 @@ def check_config(cfg: DictConfig) -> None:
     """Reject bad settings before any simulation starts (ConfigError / CheckpointError)."""
     if cfg.eval.episodes < 1:
         raise ConfigError(f"eval.episodes must be >= 1, got {cfg.eval.episodes}")
+    if cfg.eval.torch_threads < 1:
+        raise ConfigError(f"eval.torch_threads must be >= 1, got {cfg.eval.torch_threads}")
     if cfg.policy not in POLICY_CHOICES:
         raise ConfigError(f"unknown policy {cfg.policy!r}: choose one of {', '.join(POLICY_CHOICES)}")
+    if cfg.policy == "pretrained" and cfg.checkpoint:
+        raise ConfigError(
+            "policy=pretrained is the packaged policy: give checkpoint=PATH with policy=checkpoint"
+        )
     if cfg.policy == "checkpoint":
         if not cfg.checkpoint:
             raise ConfigError("policy=checkpoint needs checkpoint=PATH")
@@ -85,7 +93,7 @@ def adopt_checkpoint_env(cfg: DictConfig, explicit: list[str]) -> list[str]:
 
 
 def build_policy(cfg: DictConfig, env, seed: int):
-    if cfg.policy == "checkpoint":
+    if cfg.policy in ("checkpoint", "pretrained"):
         try:
             from auv_torchrl.agents import load_policy
         except ImportError as exc:
@@ -105,13 +113,23 @@ def run(cfg: DictConfig, run_dir: str | None = None, explicit: list[str] | None 
     network's shape depends on are taken from policy.pt (see adopt_checkpoint_env).
     """
     check_config(cfg)  # before the heavy imports: a bad setting answers in ~1 s
-    if cfg.policy == "checkpoint":
+    if cfg.policy == "pretrained":
+        from auv_torchrl.agents.pretrained import pretrained_policy
+
+        cfg.checkpoint = str(pretrained_policy())
+        if cfg.get("label") is None:
+            cfg.label = "pretrained"
+    if cfg.checkpoint:
         adopted = adopt_checkpoint_env(cfg, explicit or [])
         if adopted:
             print(f"auv-eval: from the checkpoint: {' '.join(adopted)}", flush=True)
     from auv_torchrl.evaluation import evaluate_policy, format_table, write_gif, write_json
 
+    import torch
+
     seed = int(cfg.seed) + int(cfg.eval.seed_offset)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(int(cfg.eval.torch_threads))
     env = build_env(cfg)
     try:
         policy = build_policy(cfg, env, seed)
@@ -121,6 +139,7 @@ def run(cfg: DictConfig, run_dir: str | None = None, explicit: list[str] | None 
         wall = time.perf_counter() - start
     finally:
         env.close()
+        torch.set_num_threads(threads)
     result = {
         "policy": str(cfg.policy),
         "label": None if cfg.get("label") is None else str(cfg.label),

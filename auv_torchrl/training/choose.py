@@ -6,7 +6,6 @@ from __future__ import annotations
 import copy
 from pathlib import Path
 
-import torch
 from omegaconf import DictConfig
 
 from auv_torchrl.config import compose
@@ -20,7 +19,8 @@ def evaluate_at(
 ) -> dict:  # fmt: skip
     """auv-eval of `policy` (los | random | checkpoint) in the job's env and current at `intensity`, episodes
     on env seeds seed + seed_offset + k, the eval JSON written to `output` (atomically; `label`: auv-report's
-    row group). One torch thread: an episode is single-threaded work, and parallel jobs share the cores."""
+    row group). With eval.torch_threads (1): an episode is single-threaded work, and parallel jobs share the
+    cores."""
     from auv_torchrl.evaluate import run
 
     ecfg = compose([], config_name="evaluate")
@@ -30,12 +30,7 @@ def evaluate_at(
     ecfg.checkpoint = None if checkpoint is None else str(checkpoint)
     ecfg.eval.episodes, ecfg.eval.seed_offset = int(episodes), int(seed_offset)
     ecfg.eval.output, ecfg.eval.video, ecfg.label = str(output), False, label
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
-        return run(ecfg)
-    finally:
-        torch.set_num_threads(threads)
+    return run(ecfg)
 
 
 def export_kept(run_dir: Path) -> list[Path]:

@@ -10,7 +10,7 @@ defaults:
   - override hydra/launcher: local_parallel
 
 seed: 0
-policy: los        # random | los | checkpoint
+policy: los        # random | los | checkpoint | pretrained (the packaged policy)
 checkpoint: null   # policy=checkpoint: a policy.pt or a training run dir
 label: null        # auv-report's row group for this result (null: sac, sac-robust, sac-curriculum, los, ...)
 extra: {}

@@ -1,0 +1,77 @@
+"""Ship a chosen policy with the package: its policy.pt and training config.yaml into auv_torchrl/agents/pretrained/,
+with SOURCE.json saying what made it (the training commit and command, frames, the choice).
+
+    python -m auv_torchrl.training.ship POLICY_DIR --commit SHA --command "auv-train experiment=robust seed=0" \\
+        --chosen "the kept checkpoint best on validation over 0.25/0.5/0.75/1.0 m/s"
+
+POLICY_DIR is an export (training/export.py) or a run dir: policy.pt and config.yaml. Each file is written to a
+temporary name and renamed into place, SOURCE.json last, so the package never holds a SOURCE.json of other files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import sys
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from auv_torchrl.agents.policy_io import read_policy_file
+from auv_torchrl.agents.pretrained import PRETRAINED_DIR
+from auv_torchrl.errors import CheckpointError
+
+
+def ship(policy_dir: str | Path, commit: str, command: str, chosen: str, dest: Path = PRETRAINED_DIR) -> dict:
+    src = Path(policy_dir)
+    if not re.fullmatch(r"[0-9a-f]{40}", commit):
+        raise CheckpointError(f"ship: --commit must be a full 40-hex git commit, got {commit!r}")
+    payload = read_policy_file(src / "policy.pt")
+    cfg_file = src / "config.yaml"
+    if not cfg_file.is_file():
+        raise CheckpointError(f"ship: no training config at {cfg_file}")
+    config = OmegaConf.to_container(OmegaConf.load(cfg_file))
+    source = {
+        "commit": commit,
+        "command": command,
+        "chosen": chosen,
+        "frames": payload["meta"].get("frames"),
+        "checkpoint": payload["meta"].get("checkpoint"),
+        "config": config,
+    }
+    dest.mkdir(parents=True, exist_ok=True)
+    for name, write in (
+        ("policy.pt", lambda p: shutil.copyfile(src / "policy.pt", p)),
+        ("config.yaml", lambda p: shutil.copyfile(cfg_file, p)),
+        ("SOURCE.json", lambda p: p.write_text(json.dumps(source, indent=2) + "\n")),
+    ):
+        tmp = dest / f".{name}.tmp"
+        write(tmp)
+        os.replace(tmp, dest / name)
+    return source
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog="python -m auv_torchrl.training.ship", description=__doc__.split("\n")[0]
+    )
+    p.add_argument("policy_dir", help="an export or run dir: policy.pt and config.yaml")
+    p.add_argument("--commit", required=True, help="the git commit the policy was trained at (40 hex)")
+    p.add_argument("--command", required=True, help="the command that trained it")
+    p.add_argument("--chosen", required=True, help="the rule that chose this checkpoint")
+    p.add_argument("--dest", type=Path, default=PRETRAINED_DIR, help="default: the package's pretrained/")
+    args = p.parse_args(argv)
+    try:
+        source = ship(args.policy_dir, args.commit, args.command, args.chosen, args.dest)
+    except CheckpointError as exc:
+        print(exc, file=sys.stderr)
+        return 2
+    print(f"shipped {source['frames']} frames of {args.commit[:8]} into {args.dest}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -109,6 +109,9 @@ def test_wheel_holds_the_configs_the_data_and_the_license(installed):
     assert yaml and yaml <= names, sorted(yaml - names)
     assert "auv_torchrl/conf/hydra/help/train.yaml" in names
     assert "auv_torchrl/ocean/data/synthetic_scs.nc" in names
+    assert {
+        f"auv_torchrl/agents/pretrained/{n}" for n in ("policy.pt", "config.yaml", "SOURCE.json")
+    } <= names
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
     assert not any(n.startswith(("conf/", "tests/", "docs/")) for n in names)
     assert "hydra_plugins/auv_torchrl_launcher/__init__.py" in names  # where Hydra's discovery looks
@@ -126,15 +129,14 @@ def test_a_multirun_runs_from_the_wheel_through_the_default_launcher(installed, 
 
 
 def test_auv_eval_runs_from_the_wheel_outside_the_repo(installed, tmp_path):
-    args = [
-        "policy=los",
-        "eval.episodes=1",
-    ]  # `auv-eval policy=los eval.episodes=1`, the wheel's console script
+    """Right after install, no training: `auv-eval policy=pretrained current.intensity=1.0`, the wheel's script."""
+    args = ["policy=pretrained", "current.intensity=1.0", "eval.episodes=1"]
     proc = _python(installed, [str(installed[0] / "bin" / "auv-eval"), *args], tmp_path)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-4000:]
     (out,) = tmp_path.rglob("eval.json")  # in the run dir Hydra made under the working folder
     result = json.loads(out.read_text())
-    assert result["policy"] == "los" and result["episodes"] == 1
+    assert result["policy"] == "pretrained" and result["episodes"] == 1
+    assert result["config"]["checkpoint"] == str(installed[0] / "auv_torchrl/agents/pretrained/policy.pt")
     assert len(result["per_agent"]) == 3
 
 

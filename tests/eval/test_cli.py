@@ -51,6 +51,7 @@ def test_bad_settings_exit_2_with_one_message_and_no_file(tmp_path, args, needle
         (["policy=checkpoint"], ConfigError, "checkpoint=PATH"),
         (["current.intensity=-0.5"], ConfigError, "intensity"),  # the env's own check, before any episode
         (["env.n_agents=0"], ConfigError, "n_agents"),
+        (["eval.torch_threads=0"], ConfigError, "eval.torch_threads must be >= 1"),
     ],
 )
 def test_bad_settings_are_named_before_simulating(tmp_path, args, error, needle):
@@ -221,3 +222,37 @@ def test_auv_eval_builds_the_env_of_any_composed_current():
         assert env.reset()[("agents", "observation", "pixels")].shape[-1] == 8
     finally:
         env.close()
+
+
+def test_pretrained_policy_plays_from_the_package(tmp_path):
+    """policy=pretrained is the packaged policy.pt: its camera size adopted, its label 'pretrained', the same
+    actions as policy=checkpoint on that file; SOURCE.json names the config that trained it."""
+    from omegaconf import OmegaConf
+
+    from auv_torchrl.agents.policy_io import read_policy_file
+    from auv_torchrl.agents.pretrained import PRETRAINED_DIR, pretrained_policy, pretrained_source
+
+    args = ["eval.episodes=2", "current.intensity=1.0", "env.max_steps=60"]
+    import torch
+
+    threads = torch.get_num_threads()
+    pre = run(compose(["policy=pretrained", *args], config_name="evaluate"), explicit=args)
+    assert torch.get_num_threads() == threads  # eval.torch_threads (1) held only while playing
+    check_result(pre)
+    assert pre["policy"] == "pretrained" and pre["label"] == "pretrained"
+    assert pre["config"]["checkpoint"] == str(pretrained_policy())
+    payload = read_policy_file(pretrained_policy())
+    assert pre["config"]["env"]["camera"]["size"] == payload["spec"]["image_size"]
+    same = compose(["policy=checkpoint", *args], config_name="evaluate")
+    same.checkpoint = str(pretrained_policy())
+    assert run(same, explicit=args)["per_agent"] == pre["per_agent"]
+    source, trained = pretrained_source(), OmegaConf.load(PRETRAINED_DIR / "config.yaml")
+    assert source["frames"] == payload["meta"]["frames"] and len(source["commit"]) == 40
+    assert OmegaConf.to_container(trained) == source["config"]
+
+
+def test_pretrained_with_a_checkpoint_is_refused():
+    cfg = compose(["policy=pretrained"], config_name="evaluate")
+    cfg.checkpoint = "x.pt"
+    with pytest.raises(ConfigError, match="policy=pretrained is the packaged policy"):
+        run(cfg)

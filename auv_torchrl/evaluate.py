@@ -123,9 +123,9 @@ def run(cfg: DictConfig, run_dir: str | None = None, explicit: list[str] | None 
         adopted = adopt_checkpoint_env(cfg, explicit or [])
         if adopted:
             print(f"auv-eval: from the checkpoint: {' '.join(adopted)}", flush=True)
-    from auv_torchrl.evaluation import evaluate_policy, format_table, write_gif, write_json
-
     import torch
+
+    from auv_torchrl.evaluation import evaluate_policy, format_table, write_gif, write_json
 
     seed = int(cfg.seed) + int(cfg.eval.seed_offset)
     threads = torch.get_num_threads()

@@ -12,6 +12,7 @@ none). Bad settings print one message and exit 2, writing nothing.
 
 from __future__ import annotations
 
+import copy
 import os
 import sys
 import time
@@ -116,10 +117,11 @@ def run(cfg: DictConfig, run_dir: str | None = None, explicit: list[str] | None 
     if cfg.policy == "pretrained":
         from auv_torchrl.agents.pretrained import pretrained_policy
 
+        cfg = copy.deepcopy(cfg)  # the caller's config stays policy=pretrained with no checkpoint
         cfg.checkpoint = str(pretrained_policy())
         if cfg.get("label") is None:
             cfg.label = "pretrained"
-    if cfg.checkpoint:
+    if cfg.policy in ("checkpoint", "pretrained"):
         adopted = adopt_checkpoint_env(cfg, explicit or [])
         if adopted:
             print(f"auv-eval: from the checkpoint: {' '.join(adopted)}", flush=True)
@@ -130,15 +132,17 @@ def run(cfg: DictConfig, run_dir: str | None = None, explicit: list[str] | None 
     seed = int(cfg.seed) + int(cfg.eval.seed_offset)
     threads = torch.get_num_threads()
     torch.set_num_threads(int(cfg.eval.torch_threads))
-    env = build_env(cfg)
     try:
-        policy = build_policy(cfg, env, seed)
-        start = time.perf_counter()
-        frames = [] if cfg.eval.video else None
-        stats = evaluate_policy(env, policy, int(cfg.eval.episodes), seed, frames=frames, progress=True)
-        wall = time.perf_counter() - start
+        env = build_env(cfg)
+        try:
+            policy = build_policy(cfg, env, seed)
+            start = time.perf_counter()
+            frames = [] if cfg.eval.video else None
+            stats = evaluate_policy(env, policy, int(cfg.eval.episodes), seed, frames=frames, progress=True)
+            wall = time.perf_counter() - start
+        finally:
+            env.close()
     finally:
-        env.close()
         torch.set_num_threads(threads)
     result = {
         "policy": str(cfg.policy),

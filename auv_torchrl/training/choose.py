@@ -30,6 +30,7 @@ def evaluate_at(
     ecfg.checkpoint = None if checkpoint is None else str(checkpoint)
     ecfg.eval.episodes, ecfg.eval.seed_offset = int(episodes), int(seed_offset)
     ecfg.eval.output, ecfg.eval.video, ecfg.label = str(output), False, label
+    ecfg.eval.torch_threads = int(cfg.eval.torch_threads)
     return run(ecfg)
 
 

@@ -68,7 +68,8 @@ def _run(cfg: DictConfig, job: Path, r, stage_root: Path, train) -> dict:
         return {**done, "skipped": True}
     if r.policy != "sac":
         for inten, out in tables.items():
-            evaluate_at(cfg, str(r.policy), inten, r.episodes, cfg.eval.seed_offset, out)
+            if not out.is_file():
+                evaluate_at(cfg, str(r.policy), inten, r.episodes, cfg.eval.seed_offset, out)
         return done
 
     def tagged(stage_name):
@@ -151,7 +152,7 @@ def job_config(cfg: DictConfig, stage: dict | None) -> DictConfig:
 def validation(cfg: DictConfig, job: Path, stage: dict | None) -> list[Path]:
     """Validation results of every candidate at the job's intensity (or at each of recipe.val_intensities): the
     stage's kept checkpoints, then the job's. Those of the stage are written in the job dir
-    (JOB/select/stage-<checkpoint>_i<X>.json): jobs only read the stage, except that at its own intensity its
+    (JOB/select/stage-<checkpoint>.json, with val_intensities stage-<checkpoint>_i<X>.json): jobs only read the stage, except that at its own intensity its
     results are there already."""
     given = cfg.recipe.val_intensities
     intensities = [float(cfg.current.intensity)] if given is None else [float(x) for x in given]
@@ -159,7 +160,8 @@ def validation(cfg: DictConfig, job: Path, stage: dict | None) -> list[Path]:
     for inten in intensities:
         for cand in [] if stage is None else stage["candidates"]:
             own = cand / f"validation_i{inten}.json"
-            mine = job / "select" / f"stage-{cand.name}_i{inten}.json"
+            name = f"stage-{cand.name}" + ("" if given is None else f"_i{inten}")
+            mine = job / "select" / f"{name}.json"
             results.append(own if own.is_file() else validate(cfg, cand, inten, mine))
         for cand in export_kept(job):
             results.append(validate(cfg, cand, inten, cand / f"validation_i{inten}.json"))

@@ -4,8 +4,9 @@ with SOURCE.json saying what made it (the training commit and command, frames, t
     python -m auv_torchrl.training.ship POLICY_DIR --commit SHA --command "auv-train experiment=robust seed=0" \\
         --chosen "the kept checkpoint best on validation over 0.25/0.5/0.75/1.0 m/s"
 
-POLICY_DIR is an export (training/export.py) or a run dir: policy.pt and config.yaml. Each file is written to a
-temporary name and renamed into place, SOURCE.json last, so the package never holds a SOURCE.json of other files.
+POLICY_DIR is an export (training/export.py) or a run dir: policy.pt and config.yaml. All three are written to
+temporary names first; the old SOURCE.json goes, then each is renamed into place, SOURCE.json last, so the
+package never holds a SOURCE.json of other files.
 """
 
 from __future__ import annotations
@@ -38,19 +39,26 @@ def ship(policy_dir: str | Path, commit: str, command: str, chosen: str, dest: P
         "commit": commit,
         "command": command,
         "chosen": chosen,
-        "frames": payload["meta"].get("frames"),
-        "checkpoint": payload["meta"].get("checkpoint"),
+        "frames": payload.get("meta", {}).get("frames"),
+        "checkpoint": payload.get("meta", {}).get("checkpoint"),
         "config": config,
     }
     dest.mkdir(parents=True, exist_ok=True)
-    for name, write in (
+    writes = (
         ("policy.pt", lambda p: shutil.copyfile(src / "policy.pt", p)),
         ("config.yaml", lambda p: shutil.copyfile(cfg_file, p)),
         ("SOURCE.json", lambda p: p.write_text(json.dumps(source, indent=2) + "\n")),
-    ):
-        tmp = dest / f".{name}.tmp"
-        write(tmp)
-        os.replace(tmp, dest / name)
+    )
+    tmps = {name: dest / f".{name}.tmp" for name, _ in writes}
+    try:
+        for name, write in writes:
+            write(tmps[name])
+        (dest / "SOURCE.json").unlink(missing_ok=True)  # no SOURCE.json beside other files meanwhile
+        for name, _ in writes:
+            os.replace(tmps[name], dest / name)
+    finally:
+        for tmp in tmps.values():
+            tmp.unlink(missing_ok=True)
     return source
 
 

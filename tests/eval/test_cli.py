@@ -236,8 +236,18 @@ def test_pretrained_policy_plays_from_the_package(tmp_path):
     import torch
 
     threads = torch.get_num_threads()
-    pre = run(compose(["policy=pretrained", *args], config_name="evaluate"), explicit=args)
-    assert torch.get_num_threads() == threads  # eval.torch_threads (1) held only while playing
+    torch.set_num_threads(2)
+    try:
+        cfg = compose(["policy=pretrained", *args], config_name="evaluate")
+        pre = run(cfg, explicit=args)
+        assert torch.get_num_threads() == 2  # eval.torch_threads (1) held only while playing
+        assert cfg.checkpoint is None and cfg.policy == "pretrained"  # the caller's config is left as it was
+        bad = compose(["policy=pretrained", "current.intensity=-0.5"], config_name="evaluate")
+        with pytest.raises(ConfigError, match="intensity"):
+            run(bad)  # the env refuses it
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(threads)
     check_result(pre)
     assert pre["policy"] == "pretrained" and pre["label"] == "pretrained"
     assert pre["config"]["checkpoint"] == str(pretrained_policy())

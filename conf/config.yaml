@@ -14,7 +14,7 @@ defaults:
   - checkpoint: default
   - recipe: plain
   - _self_
-  - experiment: null  # a preset over all of the above: table1 | smoke (conf/experiment/)
+  - experiment: null  # a preset over all of the above: table1 | robust | smoke (conf/experiment/)
   - override hydra/help: train
   - override hydra/launcher: local_parallel
 

@@ -28,6 +28,7 @@ from auv_torchrl.config import CONF_DIR, register_configs  # noqa: E402
 from auv_torchrl.errors import AUVTorchRLError, CheckpointError, ConfigError  # noqa: E402
 
 POLICY_CHOICES = ("random", "los", "checkpoint", "pretrained")
+FROM_FILE = ("checkpoint", "pretrained")  # the policies read from a policy.pt
 RUN_DIR_FILE = "eval.json"
 # `checkpoint=PATH` on the command line: conf/checkpoint/ is also a config group (training's), so Hydra would
 # read it as a group choice; main() passes it on as `+_checkpoint=PATH` (a sweep `a,b` stays a sweep) and
@@ -94,7 +95,7 @@ def adopt_checkpoint_env(cfg: DictConfig, explicit: list[str]) -> list[str]:
 
 
 def build_policy(cfg: DictConfig, env, seed: int):
-    if cfg.policy in ("checkpoint", "pretrained"):
+    if cfg.policy in FROM_FILE:
         try:
             from auv_torchrl.agents import load_policy
         except ImportError as exc:
@@ -121,7 +122,7 @@ def run(cfg: DictConfig, run_dir: str | None = None, explicit: list[str] | None 
         cfg.checkpoint = str(pretrained_policy())
         if cfg.get("label") is None:
             cfg.label = "pretrained"
-    if cfg.policy in ("checkpoint", "pretrained"):
+    if cfg.policy in FROM_FILE:
         adopted = adopt_checkpoint_env(cfg, explicit or [])
         if adopted:
             print(f"auv-eval: from the checkpoint: {' '.join(adopted)}", flush=True)

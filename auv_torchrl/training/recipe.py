@@ -152,8 +152,8 @@ def job_config(cfg: DictConfig, stage: dict | None) -> DictConfig:
 def validation(cfg: DictConfig, job: Path, stage: dict | None) -> list[Path]:
     """Validation results of every candidate at the job's intensity (or at each of recipe.val_intensities): the
     stage's kept checkpoints, then the job's. Those of the stage are written in the job dir
-    (JOB/select/stage-<checkpoint>.json, with val_intensities stage-<checkpoint>_i<X>.json): jobs only read the stage, except that at its own intensity its
-    results are there already."""
+    (JOB/select/stage-<checkpoint>.json; with val_intensities stage-<checkpoint>_i<X>.json): jobs only read
+    the stage, except that at its own intensity its results are there already."""
     given = cfg.recipe.val_intensities
     intensities = [float(cfg.current.intensity)] if given is None else [float(x) for x in given]
     results = []

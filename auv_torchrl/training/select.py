@@ -36,6 +36,7 @@ def read_candidate(path: Path) -> dict:
         cfg = res["config"]
         return {
             "json": str(path),
+            "files": [str(path)],
             "policy": Path(cfg["checkpoint"]),
             "per_agent": [a["success_rate"] for a in res["per_agent"]],
             "mean": res["mean_success_rate"],
@@ -104,6 +105,7 @@ def _combined(results: list[dict]) -> dict:
     return {
         **results[0],
         "json": ", ".join(r["json"] for r in results),
+        "files": [f for r in results for f in r["files"]],
         "per_agent": per_agent,
         "mean": sum(r["mean"] for r in results) / n,
         "same": [r["same"] for r in results],
@@ -126,11 +128,11 @@ def select_agents(out_dir: str | Path, results: list) -> dict:
         "rule": "per AUV: highest validation success rate; ties: higher mean, then the later candidate",
         **_episodes(cands[0]),
         "agents": [
-            {"policy": str(cands[c]["policy"]), "validation": cands[c]["json"],
+            {"policy": str(cands[c]["policy"]), "validation": _files(cands[c]),
              "success_rate": cands[c]["per_agent"][i], "mean_success_rate": cands[c]["mean"]}
             for i, c in enumerate(picks)
         ],
-        "candidates": [c["json"] for c in cands],
+        "candidates": [_files(c) for c in cands],
     }  # fmt: skip
     out = Path(out_dir)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -158,6 +160,11 @@ def _episodes(cand: dict) -> dict:
     """The validation episodes' keys: one value, or a list over the intensities of a combined candidate."""
     rows = cand["same"]
     return {k: rows[0][k] if len(rows) == 1 else [r[k] for r in rows] for k in (*SAME, "seed_offset")}
+
+
+def _files(cand: dict) -> str | list[str]:
+    """A candidate's validation results: one path, or a list over the intensities of a combined candidate."""
+    return cand["files"][0] if len(cand["files"]) == 1 else cand["files"]
 
 
 def _run_dir(policy: Path) -> Path:

@@ -504,7 +504,9 @@ def test_best_whole_candidate_over_several_intensities_by_its_mean(tiny_run, tmp
     assert capsys.readouterr().out.strip() == str(p400)  # mean over both: 0.5 vs 0.83
     assert main([str(tmp_path / "sel"), str(a25), str(a100), str(b25), str(b100)]) == 0
     chosen = json.loads((tmp_path / "sel" / "chosen.json").read_text())
-    assert chosen["intensity"] == [0.25, 1.0] and len(chosen["candidates"]) == 2
+    assert chosen["intensity"] == [0.25, 1.0]
+    assert chosen["candidates"] == [[str(a25), str(a100)], [str(b25), str(b100)]]
+    assert chosen["agents"][0]["validation"] == [str(b25), str(b100)]
     # per AUV over both: 200 gives 0.5 / 0.75 / 0.5, 400 gives 0.75 / 0.75 / 0.75 (AUV2 tied: the higher mean)
     assert [x["policy"] for x in chosen["agents"]] == [str(p400 / "policy.pt")] * 3
     assert main(["--best", str(a25), str(a100), str(b25)]) == 2

@@ -112,6 +112,7 @@ class EvalConfig:
     seed_offset: int = MISSING  # eval seeds/routes never overlap training ones
     video: bool = MISSING
     torch_threads: int = MISSING  # auv-eval's intra-op threads: an episode is single-threaded work
+    intensity: float | None = MISSING  # training: the evaluator's current (m/s); None: the run's own
 
 
 SELECTIONS = ("none", "policy", "agent")  # the final policy | the best kept checkpoint | the best one per AUV

@@ -40,6 +40,11 @@ def check_config(cfg: DictConfig) -> None:
     """Reject bad settings before any simulation starts (ConfigError / CheckpointError)."""
     if cfg.eval.episodes < 1:
         raise ConfigError(f"eval.episodes must be >= 1, got {cfg.eval.episodes}")
+    if cfg.eval.get("intensity") is not None:
+        raise ConfigError(
+            f"eval.intensity={cfg.eval.intensity} sets the training-time evaluator's current; "
+            "auv-eval plays current.intensity"
+        )
     if cfg.eval.torch_threads < 1:
         raise ConfigError(f"eval.torch_threads must be >= 1, got {cfg.eval.torch_threads}")
     if cfg.policy not in POLICY_CHOICES:

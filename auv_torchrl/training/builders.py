@@ -100,20 +100,28 @@ def shutdown_collector(collector) -> None:
         collector.shutdown()
 
 
+def eval_current(cfg: DictConfig, cfg_container: dict) -> tuple[dict, dict]:
+    """The training-time evaluator's config and the intensity its JSON records: eval.intensity where set,
+    else the run's own current (its intensity, or its intensity_range)."""
+    if cfg.eval.get("intensity") is not None:
+        inten = float(cfg.eval.intensity)
+        current = {**cfg_container["current"], "intensity": inten, "intensity_range": None}
+        return {**cfg_container, "current": current}, {"intensity": inten}
+    rng = cfg.current.get("intensity_range")
+    if rng is None:
+        return cfg_container, {"intensity": cfg.current.intensity}
+    return cfg_container, {"intensity": None, "intensity_range": [float(x) for x in rng]}
+
+
 def make_evaluator(cfg: DictConfig, cfg_container: dict, run_dir: Path):
-    """The training-time evaluator (held-out episodes at the run's own current), or None with eval.every_frames=0."""
+    """The training-time evaluator (held-out episodes at eval_current), or None with eval.every_frames=0."""
     if int(cfg.eval.every_frames) <= 0:
         return None
     from auv_torchrl.training.evaluator import TrainEvaluator
 
-    rng = cfg.current.get("intensity_range")
-    intensity = (
-        {"intensity": cfg.current.intensity}
-        if rng is None
-        else {"intensity": None, "intensity_range": [float(x) for x in rng]}
-    )
+    container, intensity = eval_current(cfg, cfg_container)
     return TrainEvaluator(
-        cfg_container,
+        container,
         policy_factory(net_spec(cfg)),
         seed=int(cfg.seed) + int(cfg.eval.seed_offset),
         episodes=int(cfg.eval.episodes),

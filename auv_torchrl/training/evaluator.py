@@ -3,7 +3,8 @@
 The evaluator's worker process plays `eval.episodes` whole episodes per round with the latest weights (greedy
 moves), episode k after `env.set_seed(seed + k)` as `auv_torchrl.evaluation.evaluate_policy` does. Its
 trajectories come back to the learner, where `evaluation.episode_record` and `evaluation.summarize` make the
-per-AUV metrics and end reasons: the same JSON schema as auv-eval, plus "frames". Results are polled without
+per-AUV metrics and end reasons: the same JSON schema as auv-eval, plus "frames" and "train_seconds" (the
+run's wall time at the round's weights, resumed parts summed: a learning curve against wall time). Results are polled without
 blocking collection and written to run_dir/eval/step_<frames>.json.
 """
 
@@ -87,13 +88,15 @@ class TrainEvaluator:
             collector_kwargs={"traj_format": "padded"},
         )
         self._frames_pending: int | None = None
+        self._seconds_pending: float | None = None
 
-    def trigger(self, actor, frames: int) -> bool:
+    def trigger(self, actor, frames: int, train_seconds: float | None = None) -> bool:
+        """A round on `actor`'s weights as of `frames`; its JSON records the run's `train_seconds` then."""
         if self.evaluator.pending:
             return False
         ok = self.evaluator.trigger_eval(actor, step=int(frames))
         if ok:
-            self._frames_pending = int(frames)
+            self._frames_pending, self._seconds_pending = int(frames), train_seconds
         return ok
 
     def poll(self, timeout: float = 0) -> dict | None:
@@ -111,6 +114,8 @@ class TrainEvaluator:
     def _write(self, res: dict) -> dict:
         frames = int(res.get("eval/step", self._frames_pending or 0))
         out = {"policy": "checkpoint", **self.intensity, **self.summary.last, "frames": frames}
+        if self._seconds_pending is not None:
+            out["train_seconds"] = round(self._seconds_pending, 1)
         evaluation.write_json(out, self.out_dir / f"step_{frames}.json")
         if self.summary.last_tiles is not None:  # episode 0 through the AUVs' cameras, beside the JSON
             gif = evaluation.write_gif(list(self.summary.last_tiles), self.out_dir / f"step_{frames}.gif")

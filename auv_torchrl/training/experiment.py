@@ -120,7 +120,9 @@ class Experiment:
 
     def _setup_checkpointing(self) -> None:
         """The run's counters (checkpointed as run_state, restored in place on a resume) and the checkpointer."""
-        self.state = {"frames": 0, "updates": 0, "episodes": 0, "last_success": None, "last_eval": None}
+        self.state = {
+            "frames": 0, "updates": 0, "episodes": 0, "last_success": None, "last_eval": None, "train_seconds": 0.0
+        }  # fmt: skip
         self.runner = make_checkpointer(
             self.cfg,
             self.agents,
@@ -172,6 +174,7 @@ class Experiment:
         self.resumed_from = state["frames"] if self.resume_path is not None else None
         self.collector, self.pids = None, []
         self._t_start, self._frames_start = time.perf_counter(), state["frames"]
+        self._seconds_before = float(state.get("train_seconds") or 0.0)  # the resumed parts' wall time
         self.bar = progress_bar(self.total, state["frames"])
         every = int(self.cfg.eval.every_frames)
         self.next_eval = (state["frames"] // every + 1) * every if self.evaluator else None
@@ -255,11 +258,16 @@ class Experiment:
 
     def _trigger_eval(self, frames: int) -> bool:
         with signals_blocked():  # the evaluator's thread may start its worker now: see training/preempt.py
-            return self.evaluator.trigger(self.policy, frames)
+            return self.evaluator.trigger(self.policy, frames, self._train_seconds())
+
+    def _train_seconds(self) -> float:
+        """The run's wall time in its loop so far, over all of its resumed parts."""
+        return self._seconds_before + time.perf_counter() - self._t_start
 
     def _report(self, n: int) -> None:
         """The logger's train/ scalars every logger.log_every_frames, the progress bar and progress.json."""
         state = self.state
+        state["train_seconds"] = self._train_seconds()
         fps = (state["frames"] - self._frames_start) / max(time.perf_counter() - self._t_start, 1e-9)
         if self.logger is not None and state["frames"] >= self.next_log:
             log_train(self.logger, state, self.metrics, fps, self.clock.seconds)
@@ -275,6 +283,7 @@ class Experiment:
             "frames_per_s": round(fps, 2),
             "device": str(self.device),
             "collector_pids": self.pids,
+            "train_seconds": round(state["train_seconds"], 1),
             "seconds": {k: round(v, 2) for k, v in self.clock.seconds.items()},
         }
         write_json(self.run_dir / "progress.json", progress)

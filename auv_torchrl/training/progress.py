@@ -70,6 +70,7 @@ def log_train(logger, state: dict, metrics: dict, fps: float, seconds: dict) -> 
     for phase, sec in seconds.items():
         logger.log_scalar(f"train/seconds/{phase}", sec, step=step)
     logger.log_scalar("train/updates", state["updates"], step=step)
+    logger.log_scalar("train/wall_seconds", state["train_seconds"], step=step)
     if state["last_success"] is not None:
         logger.log_scalar("train/episode_success", state["last_success"], step=step)
     for key, val in metrics.items():
@@ -82,6 +83,8 @@ def log_eval(logger, res: dict) -> None:
         return
     step = res["frames"]
     logger.log_scalar("eval/mean_success_rate", res["mean_success_rate"], step=step)
+    if res.get("train_seconds") is not None:  # the learning curve against the run's wall time
+        logger.log_scalar("eval/train_seconds", res["train_seconds"], step=step)
     for i, a in enumerate(res["per_agent"]):
         for k in (
             "success_rate",

@@ -94,6 +94,10 @@ def check_config(cfg: DictConfig, devices: bool = True) -> None:
         (a.updates_per_batch >= 1, f"algo.updates_per_batch must be >= 1, got {a.updates_per_batch}"),
         (e.episodes >= 1, f"eval.episodes must be >= 1, got {e.episodes}"),
         (e.every_frames >= 0, f"eval.every_frames must be >= 0 (0 = no evaluation), got {e.every_frames}"),
+        (
+            e.get("intensity") is None or e.intensity >= 0,
+            f"eval.intensity must be >= 0 (m/s) or null (the run's current), got {e.get('intensity')}",
+        ),
         (k.every_frames >= 1, f"checkpoint.every_frames must be >= 1, got {k.every_frames}"),
         (
             k.every_frames % c.frames_per_batch == 0,

@@ -9,3 +9,4 @@ output: null           # auv-eval: also write the JSON here (always written to t
 torch_threads: 1       # auv-eval: torch threads; jobs side by side with 2 each spin on each other (docs/REPORTING.md)
 video: false           # auv-eval: episode 0 through the AUVs' cameras, a GIF beside each JSON
 every_frames: 10000    # training: evaluate every this many collected frames
+intensity: null        # training: the evaluator's current (m/s); null: the run's own (auv-eval: current.intensity)

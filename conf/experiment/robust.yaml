@@ -21,6 +21,7 @@ checkpoint:
   save_buffer: false
 eval:
   every_frames: 20000
+  intensity: 0.5  # the learning curve at the letter's 0.5 m/s, against the run's wall time (eval/step_*.json)
 
 hydra:
   run:

@@ -52,6 +52,7 @@ def test_bad_settings_exit_2_with_one_message_and_no_file(tmp_path, args, needle
         (["current.intensity=-0.5"], ConfigError, "intensity"),  # the env's own check, before any episode
         (["env.n_agents=0"], ConfigError, "n_agents"),
         (["eval.torch_threads=0"], ConfigError, "eval.torch_threads must be >= 1"),
+        (["eval.intensity=0.5"], ConfigError, "auv-eval plays current.intensity"),
     ],
 )
 def test_bad_settings_are_named_before_simulating(tmp_path, args, error, needle):

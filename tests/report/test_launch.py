@@ -53,6 +53,7 @@ def test_robust_preset_is_one_run_chosen_over_the_four_intensities():
     assert list(cfg.current.intensity_range) == [0.25, 1.2] and r.start_intensity is None
     assert (r.select, r.keep, r.val_episodes, r.episodes) == ("policy", 3, 50, 150)
     assert list(r.val_intensities) == list(r.eval_intensities) == [0.25, 0.5, 0.75, 1.0]
+    assert cfg.eval.intensity == 0.5  # the learning curve at the letter's 0.5 m/s
     check_recipe(cfg)
 
 

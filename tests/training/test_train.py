@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 import torch
+from omegaconf import OmegaConf
 from training_helpers import PY, REPO, TINY, compose_tiny, run_train
 
 from auv_torchrl.errors import CheckpointError, ConfigError
@@ -34,6 +35,8 @@ def test_tiny_run_leaves_policy_metrics_eval_and_checkpoints(tiny_run):
     res = json.loads((run_dir / "eval" / "step_400.json").read_text())
     check_result(res)
     assert res["frames"] == 400 and res["episodes"] == 2 and len(res["per_agent"]) == 3
+    first = json.loads((run_dir / "eval" / "step_200.json").read_text())
+    assert 0 < first["train_seconds"] < res["train_seconds"]  # the run's wall time at each round's weights
     ckpts = sorted(p.name for p in (run_dir / "checkpoints").iterdir())
     assert ckpts == ["checkpoint-000000000200", "checkpoint-000000000400"]
     summary = json.loads((run_dir / "summary.json").read_text())
@@ -49,8 +52,6 @@ def test_tiny_run_leaves_policy_metrics_eval_and_checkpoints(tiny_run):
 
 def test_tiny_run_resolves_device_auto_to_cpu_and_records_it(tiny_run):
     """device=auto (the default) is cpu on a machine without CUDA: printed, and recorded with the run."""
-    from omegaconf import OmegaConf
-
     from auv_torchrl.agents.policy_io import read_policy_file
 
     run_dir, proc = tiny_run
@@ -92,11 +93,33 @@ def test_start_stage_collects_at_its_intensity_then_the_runs(tmp_path):
     assert json.loads((run_dir / "eval" / "step_200.json").read_text())["intensity"] == 0.8
 
 
+def test_eval_intensity_sets_the_training_evaluators_current():
+    """eval.intensity: the evaluator's env blows at that speed and its JSON says so; null: the run's own."""
+    from auv_torchrl.envs import EnvFactory
+    from auv_torchrl.training.builders import eval_current
+
+    def speed(container):
+        env = EnvFactory(container, threads=1)()
+        try:
+            return env.reset()["agents", "observation", "current"][..., :2].norm(dim=-1)
+        finally:
+            env.close()
+
+    for given, want in ((0.3, 0.3), (None, 0.8)):
+        given_arg = "null" if given is None else given
+        cfg = compose_tiny(["current=uniform", "current.intensity=0.8", f"eval.intensity={given_arg}"])
+        container, record = eval_current(cfg, OmegaConf.to_container(cfg, resolve=True))
+        assert record == {"intensity": want}
+        assert torch.allclose(speed(container), torch.tensor(want)), given
+    cfg = compose_tiny(["current.intensity_range=[0.25,1.2]"])
+    assert eval_current(cfg, OmegaConf.to_container(cfg, resolve=True))[1] == {
+        "intensity": None, "intensity_range": [0.25, 1.2]
+    }  # fmt: skip
+
+
 def test_start_stage_is_chosen_by_the_frames_done():
     """A run (or a resume) below collector.start_frames collects at start_intensity up to start_frames; from
     there on, at its own current (intensity_range included)."""
-    from omegaconf import OmegaConf
-
     from auv_torchrl.training.builders import collector_stage
 
     cfg = compose_tiny(
@@ -116,8 +139,6 @@ def test_start_stage_is_chosen_by_the_frames_done():
 def test_flip_current_v_reaches_the_workers_only():
     """collector.flip_current_v (default 0.5) sets the workers' current.flip_v_prob, in the start stage too;
     the run's own config (which the evaluator gets) keeps 0; at 0 the workers get the run's config as it is."""
-    from omegaconf import OmegaConf
-
     from auv_torchrl.training.builders import collector_stage
 
     cfg = compose_tiny(["collector.start_intensity=0.2"])
@@ -150,8 +171,6 @@ def test_eval_rounds_leave_a_camera_video(tiny_run):
 def test_training_eval_equals_auv_eval_metrics(tiny_run):
     """The Evaluator's per-AUV metrics and end reasons are those of evaluation.evaluate_policy (auv-eval's path)
     on the same weights and seeds."""
-    from omegaconf import OmegaConf
-
     from auv_torchrl.agents import load_policy
     from auv_torchrl.envs import make_env
     from auv_torchrl.evaluation import evaluate_policy
@@ -193,6 +212,7 @@ def test_policy_file_checks(tiny_run, tmp_path):
         (["algo.batch_size=2000"], "larger than buffer.size"),
         (["collector.num_workers=0"], "num_workers must be >= 1"),
         (["eval.episodes=0"], "eval.episodes must be >= 1"),
+        (["eval.intensity=-0.5"], "eval.intensity must be >= 0"),
         (["collector.start_frames=200"], "start_intensity and collector.start_frames go together"),
         (["collector.start_intensity=0.2"], "start_intensity and collector.start_frames go together"),
         (
@@ -406,6 +426,10 @@ def test_sigkill_loses_at_most_one_checkpoint_interval_and_resume_restores(tmp_p
     assert proc.returncode == 0, proc.stderr[-3000:]
     summary = json.loads((run_dir / "summary.json").read_text())
     assert summary["frames"] == 1200 and summary["updates"] > saved["updates"]
+    # the wall time goes on from the checkpoint's: the killed part's plus this part's loop
+    progress = _progress(run_dir)
+    assert saved["train_seconds"] > 0
+    assert progress["train_seconds"] >= saved["train_seconds"] + sum(progress["seconds"].values()) - 1.0
 
 
 def test_init_from_loads_another_runs_agents(tiny_run):
@@ -526,8 +550,6 @@ def _with_rates(path: Path, rates, dest: Path) -> Path:
 
 def test_per_auv_choice_takes_each_auvs_actor_from_its_best_candidate(tiny_run, tmp_path):
     """AUV i of the composed policy is AUV i of the candidate its validation rate picked, weights and actions."""
-    from omegaconf import OmegaConf
-
     from auv_torchrl.agents import load_policy
     from auv_torchrl.agents.policy_io import read_policy_file
     from auv_torchrl.envs import make_env
@@ -638,8 +660,6 @@ def test_a_run_saved_before_new_keys_resumes_with_their_defaults(tmp_path):
     """A checkpoint's config from before collector.start_* and flip_current_v existed (and with a key removed
     since) resumes: the new keys take their composed values, except flip_current_v, which keeps the 0 the run
     trained with unless overridden; every saved value is kept, and the config checks pass."""
-    from omegaconf import OmegaConf
-
     from auv_torchrl.train import with_new_keys
     from auv_torchrl.training.validate import check_config
 

@@ -18,6 +18,7 @@ from auv_torchrl.errors import AUVTorchRLError
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # --video renders off-screen
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+from auv_torchrl.report.curves import curves_markdown, timed_curves
 from auv_torchrl.report.results import BASELINES, Inputs, collect
 from auv_torchrl.report.table import (
     Table,
@@ -131,6 +132,17 @@ def write_markdown(
             ends,
             "",
         ]
+    timed = timed_curves(inputs.curves)
+    if timed:
+        out += [
+            "## Learning curve against wall time",
+            "",
+            "Training-time evaluation: mean success of the AUVs against the run's training wall time "
+            "(learning_curve_walltime.png).",
+            "",
+            curves_markdown(timed, base),
+            "",
+        ]
     out += ["## Figures", ""]
     for name, note in files.items():
         if name.endswith(".png"):
@@ -178,6 +190,14 @@ def render(args: argparse.Namespace) -> tuple[Path, list[str]]:
             files["learning_curve.png"] = ""
         else:
             files["learning_curve.png"] = "not drawn: no run dir with eval/step_<frames>.json"
+        timed = timed_curves(inputs.curves)
+        if timed:
+            figures.save(figures.walltime_figure(timed), tmp / "learning_curve_walltime.png")
+            files["learning_curve_walltime.png"] = ""
+        else:
+            files["learning_curve_walltime.png"] = (
+                "not drawn: no run's eval/step_<frames>.json are at one intensity with train_seconds"
+            )
         if video_src is not None:
             from auv_torchrl.report.video import render_episode
 

@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from auv_torchrl.report.curves import TimedCurve  # noqa: E402
 from auv_torchrl.report.results import EvalResult  # noqa: E402
 from auv_torchrl.report.table import Table, letter  # noqa: E402
 
@@ -138,9 +139,14 @@ def learning_curve_figure(curves: dict[Path, list[EvalResult]]) -> Figure:
     groups: dict[tuple[str, float], list[list[EvalResult]]] = {}
     for pts in curves.values():
         r0 = pts[0]
-        cur = (r0.train_cfg or {}).get("current") or {}
-        robust = r0.label == "sac-robust" or r0.intensity_range is not None
-        key = (r0.label, -1.0 if robust else float(cur.get("intensity", r0.intensity)))
+        cfg = r0.train_cfg or {}
+        if (cfg.get("eval") or {}).get("intensity") is not None:  # eval.intensity: the points' own current
+            inten = -1.0 if r0.intensity_range is not None else r0.intensity
+        elif r0.label == "sac-robust" or r0.intensity_range is not None:
+            inten = -1.0
+        else:
+            inten = float((cfg.get("current") or {}).get("intensity", r0.intensity))
+        key = (r0.label, inten)
         groups.setdefault(key, []).append(pts)
     keys = sorted(groups)
     fig, axes = plt.subplots(
@@ -176,6 +182,27 @@ def learning_curve_figure(curves: dict[Path, list[EvalResult]]) -> Figure:
         ax.set_ylim(-2, 102)
         ax.legend(fontsize=7, loc="lower right")
     axes[0, 0].set_ylabel("eval success rate (%)")
+    return fig
+
+
+def walltime_figure(curves: list[TimedCurve]) -> Figure:
+    """Mean success vs wall time, one line per run; the letter's Average and each run's first pass marked."""
+    fig, ax = plt.subplots(figsize=(7.5, 4), constrained_layout=True)
+    bars: set[float] = set()
+    for k, c in enumerate(curves):
+        color = f"C{k % 10}"
+        ax.plot(c.minutes, c.success, marker=".", color=color, label=f"{c.run.name}, {c.intensity:g} m/s")
+        if c.letter is not None and c.letter not in bars:
+            bars.add(c.letter)
+            ax.axhline(c.letter, color="0.4", ls="--", lw=1, label=f"the letter at {c.intensity:g} m/s")
+        if c.first is not None:
+            i = c.first
+            ax.plot(c.minutes[i], c.success[i], "*", color=color, ms=14,
+                    label=f"first at or above: {c.frames[i] // 1000}k frames, {c.minutes[i]:.0f} min")  # fmt: skip
+    ax.set_xlabel("training wall time (min)")
+    ax.set_ylabel(f"mean success of the AUVs (%, {curves[0].episodes} episodes per point)")
+    ax.set_ylim(-2, 102)
+    ax.legend(fontsize=7, loc="lower right")
     return fig
 
 

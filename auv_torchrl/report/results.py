@@ -132,6 +132,9 @@ def parse_eval(path: Path, data: Any, curve_point: bool = False) -> EvalResult:
         raise _bad(path, f"intensity must be a number >= 0 (m/s), got {intensity!r}")
     if not isinstance(episodes, int) or isinstance(episodes, bool) or episodes < 1:
         raise _bad(path, f"episodes must be a positive integer, got {episodes!r}")
+    secs = data.get("train_seconds")
+    if secs is not None and (not _num(secs) or secs < 0):
+        raise _bad(path, f"train_seconds must be a number >= 0 (s), got {secs!r}")
     per_agent = data["per_agent"]
     if not isinstance(per_agent, list) or not per_agent:
         raise _bad(path, "per_agent must be a non-empty list")

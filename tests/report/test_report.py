@@ -380,3 +380,39 @@ def test_learning_curve_of_a_domain_randomised_run(tmp_path, intensity):
     bad = write(tmp_path / "dr.json", d)
     with pytest.raises(ReportError, match="intensity is a range"):
         collect([bad])
+
+
+def test_learning_curve_against_wall_time_marks_the_first_pass_of_the_letter(tmp_path):
+    """A run trained at 1 m/s, evaluated during training at 0.5 m/s (eval.intensity) with train_seconds: the
+    wall-time figure and report.md's table give its first point at or above the letter's 95.33 %."""
+    run = tmp_path / "robust" / "sac_s0"
+    cfg = {**train_cfg(1.0, 0), "eval": {"intensity": 0.5}}
+    write(run / ".hydra" / "config.yaml", yaml.safe_dump(cfg))
+    points = {20000: ((5, 6, 7), 600.0), 40000: ((10, 9, 10), 1260.0), 60000: ((9, 9, 9), 1890.0)}
+    for frames, (ks, secs) in points.items():
+        d = eval_json("checkpoint", 0.5, ks, episodes=10, seed=0, frames=frames)
+        write(run / "eval" / f"step_{frames}.json", {**d, "train_seconds": secs})
+    write(run / "eval_i0.5.json", eval_json("checkpoint", 0.5, LOS[0.5], seed=0))
+    out = tmp_path / "report"
+    assert main([str(tmp_path / "robust"), "--out", str(out)]) == 0
+    _png(out / "learning_curve_walltime.png")
+    text = (out / "report.md").read_text()
+    assert "| `sac_s0` | 0.5 m/s | 3 | 96.7 % at 40k frames, 21 min | 90.0 % at 60k frames, 32 min |" in text
+    fig = figures.learning_curve_figure(collect([tmp_path / "robust"]).curves)
+    assert [a.get_title() for a in fig.axes] == ["sac, 0.5 m/s"]  # the points' current, not the training one
+    # without train_seconds: no wall-time figure, and report.md says why
+    for f in (run / "eval").glob("step_*.json"):
+        d = json.loads(f.read_text())
+        d.pop("train_seconds")
+        f.write_text(json.dumps(d))
+    assert main([str(tmp_path / "robust"), "--out", str(out)]) == 0
+    assert "learning_curve_walltime.png`: not drawn" in (out / "report.md").read_text()
+
+
+def test_malformed_train_seconds_is_named(tmp_path, capsys):
+    run = tmp_path / "r" / "sac_s0"
+    write(run / ".hydra" / "config.yaml", yaml.safe_dump(train_cfg(0.5, 0)))
+    d = eval_json("checkpoint", 0.5, (1, 2, 3), episodes=10, seed=0, frames=100)
+    write(run / "eval" / "step_100.json", {**d, "train_seconds": "soon"})
+    write(run / "eval_i0.5.json", eval_json("checkpoint", 0.5, LOS[0.5], seed=0))
+    _fails([tmp_path / "r"], capsys, "step_100.json", "train_seconds must be a number >= 0")

@@ -1,0 +1,75 @@
+"""The learning curve against wall time: training-time eval points that record the run's `train_seconds`.
+
+Each run's mean success over its AUVs per eval/step_<frames>.json, against its training wall time; the letter's
+Average at the point's intensity beside it, and the first point at or above it (figures.walltime_figure draws
+them).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from auv_torchrl.report.results import EvalResult
+from auv_torchrl.report.table import letter
+
+AVERAGE_ROW = 3  # the letter's Average row at each intensity
+
+
+@dataclass
+class TimedCurve:
+    run: Path
+    intensity: float
+    minutes: list[float]
+    frames: list[int]
+    success: list[float]  # mean over the AUVs, %
+    episodes: int
+    letter: float | None  # the letter's Average at `intensity`, %
+    first: int | None  # index of the first point at or above `letter`
+
+
+def timed_curves(curves: dict[Path, list[EvalResult]]) -> list[TimedCurve]:
+    """The runs whose every point is at one fixed intensity and records train_seconds."""
+    out = []
+    for run, pts in sorted(curves.items()):
+        secs = [p.raw.get("train_seconds") for p in pts]
+        if any(s is None for s in secs) or any(p.intensity_range is not None for p in pts):
+            continue
+        if len({p.intensity for p in pts}) != 1:
+            continue
+        inten = pts[0].intensity
+        success = [100 * sum(p.successes) / (p.episodes * p.n_agents) for p in pts]
+        bar = letter(AVERAGE_ROW, pts[0].n_agents, inten)
+        first = None if bar is None else next((i for i, s in enumerate(success) if s >= bar), None)
+        out.append(
+            TimedCurve(
+                run,
+                inten,
+                [s / 60 for s in secs],
+                [p.frames for p in pts],
+                success,
+                pts[0].episodes,
+                bar,
+                first,
+            )
+        )
+    return out
+
+
+def curves_markdown(curves: list[TimedCurve], base: Path) -> str:
+    rows = [
+        "| run | eval current | points | first at or above the letter | last point |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for c in curves:
+        run = c.run.relative_to(base) if c.run.is_relative_to(base) else c.run
+        if c.letter is None:
+            first = "no letter value at this current"
+        elif c.first is None:
+            first = f"not reached ({c.letter:.2f} %)"
+        else:
+            i = c.first
+            first = f"{c.success[i]:.1f} % at {c.frames[i] // 1000}k frames, {c.minutes[i]:.0f} min"
+        last = f"{c.success[-1]:.1f} % at {c.frames[-1] // 1000}k frames, {c.minutes[-1]:.0f} min"
+        rows.append(f"| `{run}` | {c.intensity:g} m/s | {len(c.frames)} | {first} | {last} |")
+    return "\n".join(rows)

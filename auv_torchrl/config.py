@@ -140,6 +140,7 @@ class RecipeConfig:
     # where the chosen policy plays its Table 1 episodes (eval/table1_i<X>.json each); None: the job's intensity
     eval_intensities: list[float] | None = MISSING
     stage_dir: str | None = MISSING  # the start stages' cache; None: stages/ beside the job dir
+    eval_workers: int = MISSING  # processes that play the validation and Table 1 evaluations side by side
 
 
 @dataclass

@@ -1,14 +1,19 @@
 """A job's evaluations: its candidate checkpoints exported and played on validation episodes, the recipe's
-choice among them (training/select.py's rules), and the Table 1 evaluation, all through auv-eval's `run`."""
+choice among them (training/select.py's rules), and the Table 1 evaluation, all through auv-eval's `run`,
+in recipe.eval_workers processes side by side."""
 
 from __future__ import annotations
 
 import copy
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 from omegaconf import DictConfig
 
 from auv_torchrl.config import compose
+from auv_torchrl.errors import WorkerError
 from auv_torchrl.training.export import export_policy
 from auv_torchrl.training.select import best_whole, select_agents
 
@@ -34,6 +39,26 @@ def evaluate_at(
     return run(ecfg)
 
 
+def evaluate_all(cfg: DictConfig, tasks: list[tuple]) -> None:
+    """evaluate_at(cfg, *task) for every task, in recipe.eval_workers spawned processes (1: here, in turn).
+    Each result is written atomically by its own evaluation, so a failure leaves only whole results."""
+    workers = min(int(cfg.recipe.eval_workers), len(tasks))
+    if workers <= 1:
+        for task in tasks:
+            evaluate_at(cfg, *task)
+        return
+    ctx = multiprocessing.get_context("spawn")
+    try:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            for future in [pool.submit(evaluate_at, cfg, *task) for task in tasks]:
+                future.result()
+    except BrokenProcessPool as exc:
+        raise WorkerError(
+            f"an evaluation worker process died ({exc}); the results written so far are kept, "
+            "and the same command evaluates the rest"
+        ) from None
+
+
 def export_kept(run_dir: Path) -> list[Path]:
     """Each kept checkpoint of `run_dir` as RUN_DIR/select/<checkpoint>/policy.pt (kept from an earlier call:
     export_policy writes config.yaml first and policy.pt atomically, so a policy.pt there is a whole export).
@@ -47,15 +72,17 @@ def export_kept(run_dir: Path) -> list[Path]:
     return out
 
 
-def validate(cfg: DictConfig, candidate: Path, intensity: float, output: Path) -> Path:
-    """The candidate's validation result at `intensity` (recipe.val_episodes, recipe.val_seed_offset), played
-    once: an existing `output` is kept."""
-    if not output.is_file():
-        r = cfg.recipe
-        evaluate_at(
-            cfg, "checkpoint", intensity, r.val_episodes, r.val_seed_offset, output, candidate / "policy.pt"
-        )
-    return output
+def validate(cfg: DictConfig, wanted: list[tuple[Path, float, Path]]) -> list[Path]:
+    """Each (candidate, intensity, output): the candidate's validation result there (recipe.val_episodes,
+    recipe.val_seed_offset), played once (an existing `output` is kept). Returns the outputs in order."""
+    r = cfg.recipe
+    tasks = [
+        ("checkpoint", inten, r.val_episodes, r.val_seed_offset, out, cand / "policy.pt")
+        for cand, inten, out in wanted
+        if not out.is_file()
+    ]
+    evaluate_all(cfg, tasks)
+    return [out for _, _, out in wanted]
 
 
 def choose(cfg: DictConfig, results: list[Path], out: Path) -> Path:

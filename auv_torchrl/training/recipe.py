@@ -27,7 +27,7 @@ from omegaconf import DictConfig, OmegaConf
 from auv_torchrl.config import JOB_POLICIES, SELECTIONS
 from auv_torchrl.errors import ConfigError
 from auv_torchrl.training.checkpoints import newest_checkpoint
-from auv_torchrl.training.choose import choose, evaluate_at, export_kept, validate
+from auv_torchrl.training.choose import choose, evaluate_all, export_kept, validate
 from auv_torchrl.training.stages import start_stage
 
 JOB_FILE = "job.yaml"
@@ -67,9 +67,8 @@ def _run(cfg: DictConfig, job: Path, r, stage_root: Path, train) -> dict:
         print(f"auv-train: {', '.join(done['table1'])} there: the job is finished", flush=True)
         return {**done, "skipped": True}
     if r.policy != "sac":
-        for inten, out in tables.items():
-            if not out.is_file():
-                evaluate_at(cfg, str(r.policy), inten, r.episodes, cfg.eval.seed_offset, out)
+        missing = [(i, out) for i, out in tables.items() if not out.is_file()]
+        evaluate_all(cfg, [(str(r.policy), i, r.episodes, cfg.eval.seed_offset, out) for i, out in missing])
         return done
 
     def tagged(stage_name):
@@ -93,9 +92,9 @@ def _run(cfg: DictConfig, job: Path, r, stage_root: Path, train) -> dict:
         policy = choose(cfg, validation(cfg, job, stage), job / "chosen")
     if r.episodes:
         label = "sac" if r.name == "plain" else f"sac-{r.name}"  # auv-report's row group
-        for inten, out in tables.items():
-            if not out.is_file():
-                evaluate_at(cfg, "checkpoint", inten, r.episodes, cfg.eval.seed_offset, out, policy, label)
+        missing = [(i, out) for i, out in tables.items() if not out.is_file()]
+        seeds = cfg.eval.seed_offset
+        evaluate_all(cfg, [("checkpoint", i, r.episodes, seeds, out, policy, label) for i, out in missing])
         summary["table1"] = done["table1"]
     return summary
 
@@ -117,6 +116,7 @@ def check_recipe(cfg: DictConfig, devices: bool = True) -> None:
         (r.val_intensities is None or len(r.val_intensities) >= 1, "recipe.val_intensities: give a list of m/s, or null"),
         (r.eval_intensities is None or len(r.eval_intensities) >= 1, "recipe.eval_intensities: give a list of m/s, or null"),
         (r.keep >= 1, f"recipe.keep must be >= 1, got {r.keep}"),
+        (r.eval_workers >= 1, f"recipe.eval_workers must be >= 1, got {r.eval_workers}"),
         (staged or r.start_frames == 0, "recipe.start_frames needs recipe.start_intensity (the start stage's current)"),
         (staged or r.warm_frames is None, "recipe.warm_frames needs recipe.start_intensity (a warm start from the stage)"),
         (staged or r.warmup_updates == 0, "recipe.warmup_updates needs recipe.start_intensity (it is for the warm starts)"),
@@ -156,16 +156,15 @@ def validation(cfg: DictConfig, job: Path, stage: dict | None) -> list[Path]:
     the stage, except that at its own intensity its results are there already."""
     given = cfg.recipe.val_intensities
     intensities = [float(cfg.current.intensity)] if given is None else [float(x) for x in given]
-    results = []
+    wanted = []
+    kept = export_kept(job)
     for inten in intensities:
         for cand in [] if stage is None else stage["candidates"]:
             own = cand / f"validation_i{inten}.json"
             name = f"stage-{cand.name}" + ("" if given is None else f"_i{inten}")
-            mine = job / "select" / f"{name}.json"
-            results.append(own if own.is_file() else validate(cfg, cand, inten, mine))
-        for cand in export_kept(job):
-            results.append(validate(cfg, cand, inten, cand / f"validation_i{inten}.json"))
-    return results
+            wanted.append((cand, inten, own if own.is_file() else job / "select" / f"{name}.json"))
+        wanted += [(cand, inten, cand / f"validation_i{inten}.json") for cand in kept]
+    return validate(cfg, wanted)
 
 
 def claim(job: Path, cfg: DictConfig) -> None:

@@ -78,7 +78,7 @@ def _build(stage: DictConfig, run_dir: Path, train) -> None:
     candidates = export_kept(run_dir)
     if stage.recipe.select != "none":
         inten = float(stage.recipe.start_intensity)
-        results = [validate(stage, c, inten, c / f"validation_i{inten}.json") for c in candidates]
+        results = validate(stage, [(c, inten, c / f"validation_i{inten}.json") for c in candidates])
         start = run_dir / "checkpoints" / best_whole(results).name
     write_json(run_dir / STAGE_FILE, {"start": str(start), "candidates": [str(c) for c in candidates]})
 

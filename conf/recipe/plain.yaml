@@ -19,4 +19,5 @@ val_seed_offset: 2000000  # their env seeds: seed + this + k (Table 1's: eval.se
 keep: 2                 # kept checkpoints of every stage (checkpoint.keep)
 episodes: 0             # Table 1 episodes of the chosen policy at the job's intensity (eval/table1.json)
 eval_intensities: null  # a list: those episodes at each of them instead (eval/table1_i<X>.json)
+eval_workers: 1         # processes playing the validation and Table 1 evaluations side by side
 stage_dir: null         # the start stages' cache, a folder per config hash; null: stages/ beside the job dir

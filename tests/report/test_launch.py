@@ -54,6 +54,7 @@ def test_robust_preset_is_one_run_chosen_over_the_four_intensities():
     assert (r.select, r.keep, r.val_episodes, r.episodes) == ("policy", 3, 50, 150)
     assert list(r.val_intensities) == list(r.eval_intensities) == [0.25, 0.5, 0.75, 1.0]
     assert cfg.eval.intensity == 0.5  # the learning curve at the letter's 0.5 m/s
+    assert r.eval_workers == 2  # the 2-core machine's evaluations two at a time
     check_recipe(cfg)
 
 
@@ -81,6 +82,7 @@ def test_plain_recipe_is_make_train():
         (["experiment=robust", "recipe.val_intensities=[]"], "recipe.val_intensities: give a list of m/s, or null"),
         (["experiment=robust", "recipe.eval_intensities=[]"], "recipe.eval_intensities: give a list"),
         (["experiment=robust", "collector.start_frames=400000"], "collector.start_frames"),
+        (["experiment=robust", "recipe.eval_workers=0"], "recipe.eval_workers must be >= 1"),
     ],
 )  # fmt: skip
 def test_contradictory_settings_are_named(overrides, message):

@@ -60,7 +60,7 @@ class CollectorConfig:
     sync: bool = MISSING
     torch_threads: int = MISSING  # intra-op threads of the learner process
     # a curriculum in one run: the first start_frames frames are collected at current.intensity=start_intensity
-    # (fixed, no intensity_range), the rest at current.*; evaluation always uses current.*
+    # (fixed, no intensity_range), the rest at current.*; evaluation uses current.* (or eval.intensity)
     start_intensity: float | None = MISSING
     start_frames: int = MISSING
     # the chance that a training episode's current has v (north) negated (current.flip_v_prob in the workers

@@ -5,8 +5,10 @@ in recipe.eval_workers processes side by side."""
 from __future__ import annotations
 
 import copy
+import ctypes
 import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
+import signal
+from concurrent.futures import FIRST_EXCEPTION, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
@@ -16,6 +18,8 @@ from auv_torchrl.config import compose
 from auv_torchrl.errors import WorkerError
 from auv_torchrl.training.export import export_policy
 from auv_torchrl.training.select import best_whole, select_agents
+
+PR_SET_PDEATHSIG = 1  # prctl(2)
 
 
 def evaluate_at(
@@ -48,15 +52,29 @@ def evaluate_all(cfg: DictConfig, tasks: list[tuple]) -> None:
             evaluate_at(cfg, *task)
         return
     ctx = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_die_with_parent)
     try:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            for future in [pool.submit(evaluate_at, cfg, *task) for task in tasks]:
+        futures = [pool.submit(evaluate_at, cfg, *task) for task in tasks]
+        wait(futures, return_when=FIRST_EXCEPTION)
+        pool.shutdown(wait=True, cancel_futures=True)  # the first error: the running ones end, no new ones
+        for future in futures:
+            if not future.cancelled():
                 future.result()
     except BrokenProcessPool as exc:
         raise WorkerError(
-            f"an evaluation worker process died ({exc}); the results written so far are kept, "
-            "and the same command evaluates the rest"
+            f"an evaluation worker process died, or its error could not be sent back ({exc}); the results "
+            "written so far are kept, and the same command evaluates the rest"
         ) from None
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _die_with_parent() -> None:
+    """An evaluation worker gets SIGTERM when the job's process dies (Linux), so no orphan plays on."""
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    except (OSError, AttributeError):  # not Linux: the pool's own shutdown is all there is
+        pass
 
 
 def export_kept(run_dir: Path) -> list[Path]:

@@ -11,4 +11,4 @@ val_intensities: [0.25, 0.5, 0.75, 1.0]
 keep: 3
 episodes: 150
 eval_intensities: [0.25, 0.5, 0.75, 1.0]
-eval_workers: 2  # the 2-core machine: two evaluations at a time, one torch thread each
+eval_workers: 2  # two evaluations at a time per job, one torch thread each (make robust: one job, 2 cores)

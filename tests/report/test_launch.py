@@ -58,6 +58,21 @@ def test_robust_preset_is_one_run_chosen_over_the_four_intensities():
     check_recipe(cfg)
 
 
+def test_stage_key_is_unchanged_by_an_unset_eval_intensity():
+    """Stages cached before eval.intensity existed keep their hash while it is null; set, it makes another."""
+    from omegaconf import OmegaConf
+
+    from auv_torchrl.config import compose as compose_cfg
+    from auv_torchrl.training.stages import stage_config, stage_key
+
+    stage = stage_config(compose_cfg(["experiment=table1"]))
+    key = stage_key(stage)
+    before = OmegaConf.create(OmegaConf.to_container(stage, resolve=True))  # a stage's config before the key
+    del before.eval["intensity"]
+    assert stage_key(before) == key
+    assert stage_key(stage_config(compose_cfg(["experiment=table1", "eval.intensity=0.5"]))) != key
+
+
 def test_plain_recipe_is_make_train():
     cfg = _compose([])
     assert cfg.recipe.name == "plain" and cfg.recipe.start_intensity is None

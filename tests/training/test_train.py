@@ -726,16 +726,19 @@ def test_ship_puts_policy_config_and_source_into_the_package_dir(tiny_run, tmp_p
 
 def test_recipe_evaluations_in_two_processes_equal_those_played_in_turn(tmp_path):
     """recipe.eval_workers=2: the evaluations run in spawned processes; one refused there is raised here with
-    its message, the other's whole result is kept, and it equals the same evaluation played in turn here."""
+    its message, the running one's whole result is kept (and equals the same evaluation played in turn here),
+    and the queued ones are dropped."""
     from auv_torchrl.training.choose import evaluate_all
 
     good, bad, here = tmp_path / "good.json", tmp_path / "bad.json", tmp_path / "here.json"
+    queued = [tmp_path / f"queued{k}.json" for k in range(4)]
     with pytest.raises(ConfigError, match="intensity"):
         evaluate_all(
             compose_tiny(["recipe.eval_workers=2"]),
-            [("los", 1.0, 2, 1000000, good), ("los", -1.0, 2, 1000000, bad)],
+            [("los", -1.0, 2, 1000000, bad), ("los", 1.0, 2, 1000000, good)]
+            + [("los", 1.0, 2, 1000000, q) for q in queued],
         )
-    assert not bad.exists()
+    assert not bad.exists() and not queued[-1].exists()  # the error stops the evaluations still queued
     evaluate_all(compose_tiny(["recipe.eval_workers=1"]), [("los", 1.0, 2, 1000000, here)])
     mine, theirs = json.loads(good.read_text()), json.loads(here.read_text())
     assert mine["intensity"] == theirs["intensity"] == 1.0 and mine["per_agent"] == theirs["per_agent"]

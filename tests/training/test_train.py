@@ -731,12 +731,12 @@ def test_recipe_evaluations_in_two_processes_equal_those_played_in_turn(tmp_path
     from auv_torchrl.training.choose import evaluate_all
 
     good, bad, here = tmp_path / "good.json", tmp_path / "bad.json", tmp_path / "here.json"
-    queued = [tmp_path / f"queued{k}.json" for k in range(4)]
+    queued = [tmp_path / f"queued{k}.json" for k in range(8)]  # the pool hands ~4 to its workers at once
     with pytest.raises(ConfigError, match="intensity"):
         evaluate_all(
             compose_tiny(["recipe.eval_workers=2"]),
             [("los", -1.0, 2, 1000000, bad), ("los", 1.0, 2, 1000000, good)]
-            + [("los", 1.0, 2, 1000000, q) for q in queued],
+            + [("los", 1.0, 1, 1000000, q) for q in queued],
         )
     assert not bad.exists() and not queued[-1].exists()  # the error stops the evaluations still queued
     evaluate_all(compose_tiny(["recipe.eval_workers=1"]), [("los", 1.0, 2, 1000000, here)])

@@ -32,7 +32,7 @@ def timed_curves(curves: dict[Path, list[EvalResult]]) -> list[TimedCurve]:
     """The runs whose every point is at one fixed intensity and records train_seconds."""
     out = []
     for run, pts in sorted(curves.items()):
-        secs = [p.raw.get("train_seconds") for p in pts]
+        secs = [p.train_seconds for p in pts]
         if any(s is None for s in secs) or any(p.intensity_range is not None for p in pts):
             continue
         if len({p.intensity for p in pts}) != 1:

@@ -45,6 +45,7 @@ class EvalResult:
     train_cfg: dict[str, Any] | None = None
     intensity_range: list[float] | None = None  # a curve point of a domain-randomised run ([] if unstated)
     end_reasons: list[dict[str, int]] | None = None  # per agent: success/collision/lost/timeout counts
+    train_seconds: float | None = None  # a curve point: the run's training wall time at its weights
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
 
     @property
@@ -305,6 +306,7 @@ def collect(paths: list[str | Path], exclude: list[Path] = ()) -> Inputs:
             if step:
                 run = f.parent.parent
                 res.frames = int(step.group(1))
+                res.train_seconds = data.get("train_seconds")
                 res.run_dir, res.train_cfg = run, load_train_config(run)
                 res.label = label_of(res.policy, res.train_cfg, data.get("label"))
                 runs.setdefault(run, res.train_cfg)

@@ -46,12 +46,12 @@ def test_experiment_table1_is_the_default_recipe_in_one_sweep_dir():
     check_recipe(cfg)
 
 
-def test_robust_preset_is_one_run_chosen_over_the_four_intensities():
+def test_robust_preset_is_the_warm_start_at_1_ms_chosen_per_auv_over_the_four_intensities():
     cfg = _compose(["experiment=robust"])
-    c, r = cfg.collector, cfg.recipe
-    assert (c.total_frames, c.start_intensity, c.start_frames) == (360000, 0.5, 240000)
-    assert list(cfg.current.intensity_range) == [0.25, 1.2] and r.start_intensity is None
-    assert (r.select, r.keep, r.val_episodes, r.episodes) == ("policy", 3, 50, 150)
+    r = cfg.recipe
+    assert (r.start_intensity, r.start_frames, r.warm_frames, r.warmup_updates) == (0.5, 240000, 100000, 2000)
+    assert cfg.current.intensity == 1.0 and cfg.current.intensity_range is None  # the warm run's fixed current
+    assert (r.select, r.keep, r.val_episodes, r.episodes, r.flip) == ("agent", 3, 50, 150, 0.5)
     assert list(r.val_intensities) == list(r.eval_intensities) == [0.25, 0.5, 0.75, 1.0]
     assert cfg.eval.intensity == 0.5  # the learning curve at the letter's 0.5 m/s
     assert r.eval_workers == 2  # the 2-core machine's evaluations two at a time

@@ -137,7 +137,8 @@ def write_markdown(
         out += [
             "## Learning curve against wall time",
             "",
-            "Training-time evaluation: mean success of the AUVs against the run's training wall time "
+            "Training-time evaluation: mean success of the AUVs against the run's training wall time; a run "
+            "that continues another's checkpoint (a job from its start stage) counts from that run's start "
             "(learning_curve_walltime.png).",
             "",
             curves_markdown(timed, base),

@@ -2,7 +2,8 @@
 
 Each run's mean success over its AUVs per eval/step_<frames>.json, against its training wall time; the letter's
 Average at the point's intensity beside it, and the first point at or above it (figures.walltime_figure draws
-them).
+them). A run warm-started from another collected run's checkpoint (its config.yaml's init_from, e.g. a job from
+its start stage) continues that run's clock: its minutes count from the start of the first run.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from auv_torchrl.report.results import EvalResult
+from auv_torchrl.report.results import EvalResult, load_train_config
 from auv_torchrl.report.table import letter
 
 AVERAGE_ROW = 3  # the letter's Average row at each intensity
@@ -26,12 +27,14 @@ class TimedCurve:
     episodes: int
     letter: float | None  # the letter's Average at `intensity`, %
     first: int | None  # index of the first point at or above `letter`
+    start: str | None = None  # "<run> at <N>k frames": the collected run and checkpoint it continues
 
 
 def timed_curves(curves: dict[Path, list[EvalResult]]) -> list[TimedCurve]:
     """The runs whose every point is at one fixed intensity and records train_seconds."""
     out = []
     for run, pts in sorted(curves.items()):
+        offset, start = _continued(run, curves)
         secs = [p.train_seconds for p in pts]
         if any(s is None for s in secs) or any(p.intensity_range is not None for p in pts):
             continue
@@ -45,21 +48,40 @@ def timed_curves(curves: dict[Path, list[EvalResult]]) -> list[TimedCurve]:
             TimedCurve(
                 run,
                 inten,
-                [s / 60 for s in secs],
+                [(offset + s) / 60 for s in secs],
                 [p.frames for p in pts],
                 success,
                 pts[0].episodes,
                 bar,
                 first,
+                start,
             )
         )
     return out
 
 
+def _continued(run: Path, curves: dict[Path, list[EvalResult]], depth: int = 0) -> tuple[float, str | None]:
+    """(seconds, label): the training time of the collected run whose checkpoint `run` was warm-started from,
+    at that checkpoint's frames (its last point at or before them), and that run's own offset; (0, None) if none."""
+    init = (load_train_config(run) or {}).get("init_from")
+    if not init or depth > 8:
+        return 0.0, None
+    ckpt = Path(init)
+    parent = next((r for r in curves if r.resolve() == ckpt.parent.parent.resolve()), None)
+    frames = int(ckpt.name.rsplit("-", 1)[-1]) if ckpt.name.rsplit("-", 1)[-1].isdigit() else None
+    if parent is None or frames is None:
+        return 0.0, None
+    before = [p.train_seconds for p in curves[parent] if p.frames <= frames and p.train_seconds is not None]
+    if not before:
+        return 0.0, None
+    offset, _ = _continued(parent, curves, depth + 1)
+    return offset + before[-1], f"{parent.name} at {frames // 1000}k frames"
+
+
 def curves_markdown(curves: list[TimedCurve], base: Path) -> str:
     rows = [
-        "| run | eval current | points | first at or above the letter | last point |",
-        "| --- | --- | --- | --- | --- |",
+        "| run | continues | eval current | points | first at or above the letter | last point |",
+        "| --- | --- | --- | --- | --- | --- |",
     ]
     for c in curves:
         run = c.run.relative_to(base) if c.run.is_relative_to(base) else c.run
@@ -71,5 +93,7 @@ def curves_markdown(curves: list[TimedCurve], base: Path) -> str:
             i = c.first
             first = f"{c.success[i]:.1f} % at {c.frames[i] // 1000}k frames, {c.minutes[i]:.0f} min"
         last = f"{c.success[-1]:.1f} % at {c.frames[-1] // 1000}k frames, {c.minutes[-1]:.0f} min"
-        rows.append(f"| `{run}` | {c.intensity:g} m/s | {len(c.frames)} | {first} | {last} |")
+        rows.append(
+            f"| `{run}` | {c.start or ''} | {c.intensity:g} m/s | {len(c.frames)} | {first} | {last} |"
+        )
     return "\n".join(rows)

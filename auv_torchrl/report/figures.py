@@ -191,7 +191,8 @@ def walltime_figure(curves: list[TimedCurve]) -> Figure:
     bars: set[float] = set()
     for k, c in enumerate(curves):
         color = f"C{k % 10}"
-        ax.plot(c.minutes, c.success, marker=".", color=color, label=f"{c.run.name}, {c.intensity:g} m/s")
+        name = c.run.name if c.start is None else f"{c.run.name} (from {c.start})"
+        ax.plot(c.minutes, c.success, marker=".", color=color, label=f"{name}, {c.intensity:g} m/s")
         if c.letter is not None and c.letter not in bars:
             bars.add(c.letter)
             ax.axhline(c.letter, color="0.4", ls="--", lw=1, label=f"the letter at {c.intensity:g} m/s")

@@ -50,7 +50,9 @@ def test_robust_preset_is_the_warm_start_at_1_ms_chosen_per_auv_over_the_four_in
     cfg = _compose(["experiment=robust"])
     r = cfg.recipe
     assert (r.start_intensity, r.start_frames, r.warm_frames, r.warmup_updates) == (0.5, 240000, 100000, 2000)
-    assert cfg.current.intensity == 1.0 and cfg.current.intensity_range is None  # the warm run's fixed current
+    assert (
+        cfg.current.intensity == 1.0 and cfg.current.intensity_range is None
+    )  # the warm run's fixed current
     assert (r.select, r.keep, r.val_episodes, r.episodes, r.flip) == ("agent", 3, 50, 150, 0.5)
     assert list(r.val_intensities) == list(r.eval_intensities) == [0.25, 0.5, 0.75, 1.0]
     assert cfg.eval.intensity == 0.5  # the learning curve at the letter's 0.5 m/s

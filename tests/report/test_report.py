@@ -397,7 +397,21 @@ def test_learning_curve_against_wall_time_marks_the_first_pass_of_the_letter(tmp
     assert main([str(tmp_path / "robust"), "--out", str(out)]) == 0
     _png(out / "learning_curve_walltime.png")
     text = (out / "report.md").read_text()
-    assert "| `sac_s0` | 0.5 m/s | 3 | 96.7 % at 40k frames, 21 min | 90.0 % at 60k frames, 32 min |" in text
+    assert (
+        "| `sac_s0` |  | 0.5 m/s | 3 | 96.7 % at 40k frames, 21 min | 90.0 % at 60k frames, 32 min |" in text
+    )
+    # a job warm-started from sac_s0's 40k checkpoint continues its clock (1260 s there, then its own 300 s)
+    job = tmp_path / "robust" / "warm_s0"
+    write(
+        job / "config.yaml",
+        yaml.safe_dump({**cfg, "init_from": str(run / "checkpoints" / "checkpoint-40000")}),
+    )
+    d = eval_json("checkpoint", 0.5, (10, 10, 10), episodes=10, seed=0, frames=10000)
+    write(job / "eval" / "step_10000.json", {**d, "train_seconds": 300.0})
+    assert main([str(tmp_path / "robust"), "--out", str(out)]) == 0
+    row = "| `warm_s0` | sac_s0 at 40k frames | 0.5 m/s | 1 | 100.0 % at 10k frames, 26 min |"
+    assert row in (out / "report.md").read_text()
+    shutil.rmtree(job)
     fig = figures.learning_curve_figure(collect([tmp_path / "robust"]).curves)
     assert [a.get_title() for a in fig.axes] == ["sac, 0.5 m/s"]  # the points' current, not the training one
     # without train_seconds: no wall-time figure, and report.md says why

@@ -80,20 +80,20 @@ def test_smoke_sweep_end_to_end_with_baselines_report_and_a_rerun(tmp_path):
     assert {"sac-smoke", "los"} <= set(md_rows(md, "Average success")), md
 
 
-# experiment=robust at toy size: a curriculum in one run, then one policy chosen over two intensities
+# experiment=robust at toy size: the start stage, the warm run at 1 m/s, each AUV's actor chosen over two
+# intensities, the composed policy evaluated at each
 ROBUST = [
     "experiment=robust", "seed=0", "env.camera.size=16", "env.max_steps=40", "collector.frames_per_batch=100",
-    "collector.num_workers=1", "collector.total_frames=400", "collector.start_frames=200", "buffer.size=1000",
-    "algo.batch_size=32", "algo.init_random_frames=100", "algo.updates_per_batch=2", "eval.every_frames=200",
-    "eval.episodes=1", "checkpoint.every_frames=100", "recipe.keep=2", "recipe.val_episodes=2",
-    "recipe.episodes=2", "recipe.val_intensities=[0.25,1.0]", "recipe.eval_intensities=[0.25,1.0]",
+    "collector.num_workers=1", "buffer.size=1000", "algo.batch_size=32", "algo.init_random_frames=100",
+    "algo.updates_per_batch=2", "eval.every_frames=100", "eval.episodes=1", "checkpoint.every_frames=100",
+    "recipe.start_frames=300", "recipe.warm_frames=200", "recipe.warmup_updates=4", "recipe.keep=2",
+    "recipe.val_episodes=2", "recipe.episodes=2", "recipe.eval_workers=1", "recipe.val_intensities=[0.25,1.0]",
+    "recipe.eval_intensities=[0.25,1.0]",
 ]  # fmt: skip
 
 
 @pytest.mark.slow
-def test_robust_job_chooses_one_policy_over_intensities_and_evaluates_it_at_each(tmp_path):
-    from auv_torchrl.training.select import best_whole
-
+def test_robust_job_chooses_each_auvs_actor_over_intensities_and_evaluates_it_at_each(tmp_path):
     job = tmp_path / "robust"
     cmd = [sys.executable, "-m", "auv_torchrl.train", *ROBUST, f"hydra.run.dir={job}"]
     env = dict(os.environ, MUJOCO_GL="egl", PYOPENGL_PLATFORM="egl", AUV_NO_PROGRESS="1")
@@ -101,13 +101,16 @@ def test_robust_job_chooses_one_policy_over_intensities_and_evaluates_it_at_each
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
     val = sorted(job.glob("select/checkpoint-*/validation_i*.json"))
     assert [(p.parent.name[-3:], p.name) for p in val] == [
-        (f, f"validation_i{x}.json") for f in ("300", "400") for x in (0.25, 1.0)
-    ]  # the 2 kept checkpoints, each at both intensities
-    chosen = best_whole(val)  # the rule, by hand: the job played this one
+        (f, f"validation_i{x}.json") for f in ("100", "200") for x in (0.25, 1.0)
+    ]  # the warm run's 2 kept checkpoints, each at both intensities
+    staged = sorted(p.name for p in job.glob("select/stage-*_i*.json"))
+    assert staged == [f"stage-checkpoint-{f:012d}_i{x}.json" for f in (200, 300) for x in (0.25, 1.0)]
+    chosen = json.loads((job / "chosen" / "chosen.json").read_text())
+    assert len(chosen["candidates"]) == 4 and len(chosen["agents"]) == 3  # each candidate over both currents
     for inten in (0.25, 1.0):
         res = json.loads((job / "eval" / f"table1_i{inten}.json").read_text())
         assert (res["intensity"], res["episodes"], res["label"]) == (inten, 2, "sac-robust")
-        assert res["config"]["checkpoint"] == str(chosen)
+        assert res["config"]["checkpoint"] == str(job / "chosen")  # the composed policy
     assert "over 2 Table 1 episodes at 0.25 m/s" in r.stdout and "at 1.0 m/s" in r.stdout
     r2 = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
     assert r2.returncode == 0 and "the job is finished" in r2.stdout, r2.stdout[-2000:] + r2.stderr[-2000:]

@@ -35,12 +35,14 @@ def ship(policy_dir: str | Path, commit: str, command: str, chosen: str, dest: P
     if not cfg_file.is_file():
         raise CheckpointError(f"ship: no training config at {cfg_file}")
     config = OmegaConf.to_container(OmegaConf.load(cfg_file))
+    meta = payload.get("meta", {})
     source = {
         "commit": commit,
         "command": command,
         "chosen": chosen,
-        "frames": payload.get("meta", {}).get("frames"),
-        "checkpoint": payload.get("meta", {}).get("checkpoint"),
+        "frames": meta.get("frames"),  # None for a composed policy: its actors say where each comes from
+        "checkpoint": meta.get("checkpoint"),
+        "actors": [a.get("policy") for a in meta.get("selected", [])],
         "config": config,
     }
     dest.mkdir(parents=True, exist_ok=True)
@@ -77,7 +79,8 @@ def main(argv: list[str] | None = None) -> int:
     except CheckpointError as exc:
         print(exc, file=sys.stderr)
         return 2
-    print(f"shipped {source['frames']} frames of {args.commit[:8]} into {args.dest}")
+    what = f"{source['frames']} frames" if source["frames"] is not None else f"{len(source['actors'])} actors"
+    print(f"shipped {what} of {args.commit[:8]} into {args.dest}")
     return 0
 
 

@@ -258,7 +258,9 @@ def test_pretrained_policy_plays_from_the_package(tmp_path):
     same.checkpoint = str(pretrained_policy())
     assert run(same, explicit=args)["per_agent"] == pre["per_agent"]
     source, trained = pretrained_source(), OmegaConf.load(PRETRAINED_DIR / "config.yaml")
-    assert source["frames"] == payload["meta"]["frames"] and len(source["commit"]) == 40
+    assert source["frames"] == payload["meta"].get("frames") and len(source["commit"]) == 40
+    if "selected" in payload["meta"]:  # a composed policy: each AUV's actor names its checkpoint
+        assert len(source["actors"]) == payload["spec"]["n_agents"] and all(source["actors"])
     assert OmegaConf.to_container(trained) == source["config"]
 
 

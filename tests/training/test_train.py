@@ -2,6 +2,7 @@
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import time
@@ -708,7 +709,7 @@ def test_ctrl_c_checkpoints_at_the_steps_end_and_resume_records_where_it_went_on
 
 
 def test_ship_puts_policy_config_and_source_into_the_package_dir(tiny_run, tmp_path, capsys):
-    from auv_torchrl.agents.policy_io import read_policy_file
+    from auv_torchrl.agents.policy_io import compose_policy, read_policy_file
     from auv_torchrl.training.ship import main
 
     run_dir, dest = tiny_run[0], tmp_path / "pretrained"
@@ -722,6 +723,15 @@ def test_ship_puts_policy_config_and_source_into_the_package_dir(tiny_run, tmp_p
     assert all(torch.equal(shipped["state_dict"][k], v) for k, v in trained["state_dict"].items())
     assert (dest / "config.yaml").read_text() == (run_dir / "config.yaml").read_text()
     assert sorted(p.name for p in dest.iterdir()) == ["SOURCE.json", "config.yaml", "policy.pt"]
+    # a composed policy (recipe.select=agent): no frames of its own, each AUV's actor named instead
+    composed = tmp_path / "chosen"
+    composed.mkdir()
+    picks = [str(run_dir / "policy.pt")] * 3
+    compose_policy(composed / "policy.pt", picks, meta={"selected": [{"policy": p} for p in picks]})
+    shutil.copyfile(run_dir / "config.yaml", composed / "config.yaml")
+    assert main([str(composed), *args[1:], "--commit", "0" * 40]) == 0 and "3 actors" in capsys.readouterr().out
+    source = json.loads((dest / "SOURCE.json").read_text())
+    assert source["frames"] is None and source["actors"] == picks
 
 
 def test_recipe_evaluations_in_two_processes_equal_those_played_in_turn(tmp_path):

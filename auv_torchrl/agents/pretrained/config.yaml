@@ -1,7 +1,7 @@
 seed: 0
 device: auto
 resume: null
-init_from: null
+init_from: /tmp/r33d/multirun/robust5/stages/1ef4f603a934269a/checkpoints/checkpoint-000000240000
 env:
   n_agents: 3
   offsets:
@@ -82,10 +82,8 @@ env:
 current:
   kind: roms
   path: null
-  intensity: 0.5
-  intensity_range:
-  - 0.25
-  - 1.2
+  intensity: 1.0
+  intensity_range: null
   anchor_lon: 119.25
   anchor_lat: 21.5
   spatial_scale: 100.0
@@ -115,7 +113,7 @@ algo:
   updates_per_batch: 16
   init_random_frames: 1000
   front_bias: 0.0
-  critic_warmup_updates: 0
+  critic_warmup_updates: 2000
 model:
   cnn_channels:
   - 8
@@ -127,13 +125,13 @@ model:
   position_scale: 0.02
   height_scale: 0.5
 collector:
-  total_frames: 360000
+  total_frames: 100000
   frames_per_batch: 200
   num_workers: 2
   sync: true
   torch_threads: 1
-  start_intensity: 0.5
-  start_frames: 240000
+  start_intensity: null
+  start_frames: 0
   flip_current_v: 0.5
   policy_device: cpu
   backend: local
@@ -142,15 +140,17 @@ ray:
   address: null
   num_cpus_per_worker: 1.0
 buffer:
-  size: 200000
+  size: 140000
   compact: true
   scratch_dir: null
 eval:
   episodes: 10
-  every_frames: 20000
+  every_frames: 10000
   output: null
   seed_offset: 1000000
   video: false
+  torch_threads: 1
+  intensity: 0.5
 logger:
   backend: csv
   project: auv-torchrl
@@ -158,20 +158,31 @@ logger:
   mode: offline
   log_every_frames: 1000
 checkpoint:
-  every_frames: 20000
-  keep: 18
-  save_buffer: false
+  every_frames: 10000
+  keep: 3
+  save_buffer: true
 recipe:
-  name: plain
+  name: table1
   policy: sac
-  start_intensity: null
-  start_frames: 0
-  warm_frames: null
-  warmup_updates: 0
+  start_intensity: 0.5
+  start_frames: 240000
+  warm_frames: 100000
+  warmup_updates: 2000
   flip: 0.5
-  select: none
+  select: policy
   val_episodes: 50
+  val_intensities:
+  - 0.25
+  - 0.5
+  - 0.75
+  - 1.0
   val_seed_offset: 2000000
-  keep: 18
-  episodes: 0
+  keep: 3
+  episodes: 150
+  eval_intensities:
+  - 0.25
+  - 0.5
+  - 0.75
+  - 1.0
   stage_dir: null
+  eval_workers: 2

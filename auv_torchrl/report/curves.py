@@ -68,14 +68,16 @@ def _continued(run: Path, curves: dict[Path, list[EvalResult]], depth: int = 0) 
         return 0.0, None
     ckpt = Path(init)
     parent = next((r for r in curves if r.resolve() == ckpt.parent.parent.resolve()), None)
-    frames = int(ckpt.name.rsplit("-", 1)[-1]) if ckpt.name.rsplit("-", 1)[-1].isdigit() else None
-    if parent is None or frames is None:
+    tail = ckpt.name.rsplit("-", 1)[-1]
+    if parent is None or not tail.isdigit():
         return 0.0, None
-    before = [p.train_seconds for p in curves[parent] if p.frames <= frames and p.train_seconds is not None]
+    frames = int(tail)
+    before = [p for p in curves[parent] if p.frames <= frames and p.train_seconds is not None]
     if not before:
         return 0.0, None
+    last = max(before, key=lambda p: p.frames)
     offset, _ = _continued(parent, curves, depth + 1)
-    return offset + before[-1], f"{parent.name} at {frames // 1000}k frames"
+    return offset + last.train_seconds, f"{parent.name} at {frames // 1000}k frames"
 
 
 def curves_markdown(curves: list[TimedCurve], base: Path) -> str:

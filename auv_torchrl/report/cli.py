@@ -138,8 +138,8 @@ def write_markdown(
             "## Learning curve against wall time",
             "",
             "Training-time evaluation: mean success of the AUVs against the run's training wall time; a run "
-            "that continues another's checkpoint (a job from its start stage) counts from that run's start "
-            "(learning_curve_walltime.png).",
+            "that continues another's checkpoint (a job from its start stage) counts on from the end of that run's "
+            "training (learning_curve_walltime.png).",
             "",
             curves_markdown(timed, base),
             "",

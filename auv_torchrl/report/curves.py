@@ -3,7 +3,7 @@
 Each run's mean success over its AUVs per eval/step_<frames>.json, against its training wall time; the letter's
 Average at the point's intensity beside it, and the first point at or above it (figures.walltime_figure draws
 them). A run warm-started from another collected run's checkpoint (its config.yaml's init_from, e.g. a job from
-its start stage) continues that run's clock: its minutes count from the start of the first run.
+its start stage) continues that run's clock: its minutes count on from the end of that run's training.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ class TimedCurve:
     episodes: int
     letter: float | None  # the letter's Average at `intensity`, %
     first: int | None  # index of the first point at or above `letter`
-    start: str | None = None  # "<run> at <N>k frames": the collected run and checkpoint it continues
+    start: str | None = None  # "<run>'s <checkpoint>": the collected run and checkpoint it continues
 
 
 def timed_curves(curves: dict[Path, list[EvalResult]]) -> list[TimedCurve]:
@@ -61,23 +61,19 @@ def timed_curves(curves: dict[Path, list[EvalResult]]) -> list[TimedCurve]:
 
 
 def _continued(run: Path, curves: dict[Path, list[EvalResult]], depth: int = 0) -> tuple[float, str | None]:
-    """(seconds, label): the training time of the collected run whose checkpoint `run` was warm-started from,
-    at that checkpoint's frames (its last point at or before them), and that run's own offset; (0, None) if none."""
+    """(seconds, label): the training time of the collected run whose checkpoint `run` was warm-started from (a
+    start stage ends before its jobs start: its last point's time), plus that run's own offset; (0, None) if none."""
     init = (load_train_config(run) or {}).get("init_from")
     if not init or depth > 8:
         return 0.0, None
     ckpt = Path(init)
     parent = next((r for r in curves if r.resolve() == ckpt.parent.parent.resolve()), None)
-    tail = ckpt.name.rsplit("-", 1)[-1]
-    if parent is None or not tail.isdigit():
+    timed = [p for p in curves.get(parent, []) if p.train_seconds is not None]
+    if not timed:
         return 0.0, None
-    frames = int(tail)
-    before = [p for p in curves[parent] if p.frames <= frames and p.train_seconds is not None]
-    if not before:
-        return 0.0, None
-    last = max(before, key=lambda p: p.frames)
+    last = max(timed, key=lambda p: p.frames)
     offset, _ = _continued(parent, curves, depth + 1)
-    return offset + last.train_seconds, f"{parent.name} at {frames // 1000}k frames"
+    return offset + last.train_seconds, f"{parent.name}'s {ckpt.name}"
 
 
 def curves_markdown(curves: list[TimedCurve], base: Path) -> str:

@@ -400,7 +400,7 @@ def test_learning_curve_against_wall_time_marks_the_first_pass_of_the_letter(tmp
     assert (
         "| `sac_s0` |  | 0.5 m/s | 3 | 96.7 % at 40k frames, 21 min | 90.0 % at 60k frames, 32 min |" in text
     )
-    # a job warm-started from sac_s0's 40k checkpoint continues its clock (1260 s there, then its own 300 s)
+    # a job warm-started from sac_s0's 40k checkpoint counts on from the end of sac_s0's training (1890 s)
     job = tmp_path / "robust" / "warm_s0"
     write(
         job / "config.yaml",
@@ -409,7 +409,7 @@ def test_learning_curve_against_wall_time_marks_the_first_pass_of_the_letter(tmp
     d = eval_json("checkpoint", 0.5, (10, 10, 10), episodes=10, seed=0, frames=10000)
     write(job / "eval" / "step_10000.json", {**d, "train_seconds": 300.0})
     assert main([str(tmp_path / "robust"), "--out", str(out)]) == 0
-    row = "| `warm_s0` | sac_s0 at 40k frames | 0.5 m/s | 1 | 100.0 % at 10k frames, 26 min |"
+    row = "| `warm_s0` | sac_s0's checkpoint-40000 | 0.5 m/s | 1 | 100.0 % at 10k frames, 36 min |"
     assert row in (out / "report.md").read_text()
     shutil.rmtree(job)
     fig = figures.learning_curve_figure(collect([tmp_path / "robust"]).curves)

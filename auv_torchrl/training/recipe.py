@@ -116,6 +116,8 @@ def check_recipe(cfg: DictConfig, devices: bool = True) -> None:
         (r.val_intensities is None or len(r.val_intensities) >= 1, "recipe.val_intensities: give a list of m/s, or null"),
         (r.eval_intensities is None or len(r.eval_intensities) >= 1, "recipe.eval_intensities: give a list of m/s, or null"),
         (r.keep >= 1, f"recipe.keep must be >= 1, got {r.keep}"),
+        (r.warm_keep is None or r.warm_keep >= 1, f"recipe.warm_keep must be >= 1 or null, got {r.warm_keep}"),
+        (staged or r.warm_keep is None, "recipe.warm_keep needs recipe.start_intensity (it is for the warm starts)"),
         (r.eval_workers >= 1, f"recipe.eval_workers must be >= 1, got {r.eval_workers}"),
         (staged or r.start_frames == 0, "recipe.start_frames needs recipe.start_intensity (the start stage's current)"),
         (staged or r.warm_frames is None, "recipe.warm_frames needs recipe.start_intensity (a warm start from the stage)"),
@@ -146,6 +148,8 @@ def job_config(cfg: DictConfig, stage: dict | None) -> DictConfig:
     c.init_from = str(stage["start"])
     c.collector.total_frames = int(cfg.recipe.warm_frames)
     c.algo.critic_warmup_updates = int(cfg.recipe.warmup_updates)
+    if cfg.recipe.warm_keep is not None:
+        c.checkpoint.keep = int(cfg.recipe.warm_keep)
     return c
 
 

@@ -75,6 +75,21 @@ def test_stage_key_is_unchanged_by_an_unset_eval_intensity():
     assert stage_key(stage_config(compose_cfg(["experiment=table1", "eval.intensity=0.5"]))) != key
 
 
+def test_warm_keep_sets_the_warm_runs_kept_checkpoints_and_leaves_the_stage_alone():
+    """recipe.warm_keep changes the job's checkpoint.keep only: the stage (its config, its cache key) is the
+    same, so a job with more kept warm checkpoints reuses the seed's stage."""
+    from auv_torchrl.config import compose as compose_cfg
+    from auv_torchrl.training.recipe import job_config
+    from auv_torchrl.training.stages import stage_config, stage_key
+
+    base, more = compose_cfg(["experiment=robust"]), compose_cfg(["experiment=robust", "recipe.warm_keep=6"])
+    check_recipe(more)
+    assert job_config(base, {"start": "s"}).checkpoint.keep == 3
+    assert job_config(more, {"start": "s"}).checkpoint.keep == 6
+    assert stage_config(more).checkpoint.keep == 3
+    assert stage_key(stage_config(more)) == stage_key(stage_config(base))
+
+
 def test_plain_recipe_is_make_train():
     cfg = _compose([])
     assert cfg.recipe.name == "plain" and cfg.recipe.start_intensity is None
@@ -100,6 +115,8 @@ def test_plain_recipe_is_make_train():
         (["experiment=robust", "recipe.eval_intensities=[]"], "recipe.eval_intensities: give a list"),
         (["experiment=robust", "collector.start_frames=400000"], "collector.start_frames"),
         (["experiment=robust", "recipe.eval_workers=0"], "recipe.eval_workers must be >= 1"),
+        (["experiment=robust", "recipe.warm_keep=0"], "recipe.warm_keep must be >= 1 or null"),
+        (["recipe.warm_keep=4"], "recipe.warm_keep needs recipe.start_intensity"),
     ],
 )  # fmt: skip
 def test_contradictory_settings_are_named(overrides, message):

@@ -4,7 +4,9 @@ with SOURCE.json saying what made it (the training commit and command, frames, t
     python -m auv_torchrl.training.ship POLICY_DIR --commit SHA --command "auv-train experiment=robust seed=0" \\
         --chosen "the kept checkpoint best on validation over 0.25/0.5/0.75/1.0 m/s"
 
-POLICY_DIR is an export (training/export.py) or a run dir: policy.pt and config.yaml. All three are written to
+POLICY_DIR is an export (training/export.py) or a run dir: policy.pt and config.yaml. Paths under the folder two
+levels above it (a job's sweep dir, for JOB/chosen) are written relative to that folder: SOURCE.json's actors and
+config.yaml's init_from, e.g. "stages/<hash>/select/checkpoint-000000220000/policy.pt". All three are written to
 temporary names first; the old SOURCE.json goes, then each is renamed into place, SOURCE.json last, so the
 package never holds a SOURCE.json of other files.
 """
@@ -34,7 +36,9 @@ def ship(policy_dir: str | Path, commit: str, command: str, chosen: str, dest: P
     cfg_file = src / "config.yaml"
     if not cfg_file.is_file():
         raise CheckpointError(f"ship: no training config at {cfg_file}")
+    root = src.resolve().parent.parent
     config = OmegaConf.to_container(OmegaConf.load(cfg_file))
+    config["init_from"] = _relative(config.get("init_from"), root)
     meta = payload.get("meta", {})
     source = {
         "commit": commit,
@@ -42,13 +46,13 @@ def ship(policy_dir: str | Path, commit: str, command: str, chosen: str, dest: P
         "chosen": chosen,
         "frames": meta.get("frames"),  # None for a composed policy: its actors say where each comes from
         "checkpoint": meta.get("checkpoint"),
-        "actors": [a.get("policy") for a in meta.get("selected", [])],
+        "actors": [_relative(a.get("policy"), root) for a in meta.get("selected", [])],
         "config": config,
     }
     dest.mkdir(parents=True, exist_ok=True)
     writes = (
         ("policy.pt", lambda p: shutil.copyfile(src / "policy.pt", p)),
-        ("config.yaml", lambda p: shutil.copyfile(cfg_file, p)),
+        ("config.yaml", lambda p: OmegaConf.save(OmegaConf.create(config), p)),
         ("SOURCE.json", lambda p: p.write_text(json.dumps(source, indent=2) + "\n")),
     )
     tmps = {name: dest / f".{name}.tmp" for name, _ in writes}
@@ -62,6 +66,14 @@ def ship(policy_dir: str | Path, commit: str, command: str, chosen: str, dest: P
         for tmp in tmps.values():
             tmp.unlink(missing_ok=True)
     return source
+
+
+def _relative(path: str | None, root: Path) -> str | None:
+    """`path` relative to `root` where it lies under it; any other value as it is."""
+    if not path or not Path(path).is_absolute():
+        return path
+    p = Path(path).resolve()
+    return str(p.relative_to(root)) if p.is_relative_to(root) else path
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -721,7 +721,7 @@ def test_ship_puts_policy_config_and_source_into_the_package_dir(tiny_run, tmp_p
     shipped, trained = read_policy_file(dest / "policy.pt"), read_policy_file(run_dir / "policy.pt")
     assert source["frames"] == trained["meta"]["frames"] == 400 and source["command"] == "auv-train x"
     assert all(torch.equal(shipped["state_dict"][k], v) for k, v in trained["state_dict"].items())
-    assert (dest / "config.yaml").read_text() == (run_dir / "config.yaml").read_text()
+    assert OmegaConf.load(dest / "config.yaml") == OmegaConf.load(run_dir / "config.yaml")
     assert sorted(p.name for p in dest.iterdir()) == ["SOURCE.json", "config.yaml", "policy.pt"]
     # a composed policy (recipe.select=agent): no frames of its own, each AUV's actor named instead
     composed = tmp_path / "chosen"
@@ -731,7 +731,8 @@ def test_ship_puts_policy_config_and_source_into_the_package_dir(tiny_run, tmp_p
     shutil.copyfile(run_dir / "config.yaml", composed / "config.yaml")
     assert main([str(composed), *args[1:], "--commit", "0" * 40]) == 0 and "3 actors" in capsys.readouterr().out
     source = json.loads((dest / "SOURCE.json").read_text())
-    assert source["frames"] is None and source["actors"] == picks
+    assert source["frames"] is None  # the actors' paths are relative to the folder above the sweep's job
+    assert source["actors"] == [str((run_dir / "policy.pt").relative_to(tmp_path.parent))] * 3
 
 
 def test_recipe_evaluations_in_two_processes_equal_those_played_in_turn(tmp_path):

@@ -1,7 +1,7 @@
 seed: 0
 device: auto
 resume: null
-init_from: /tmp/r33d/multirun/robust5/stages/1ef4f603a934269a/checkpoints/checkpoint-000000240000
+init_from: stages/1ef4f603a934269a/checkpoints/checkpoint-000000240000
 env:
   n_agents: 3
   offsets:

@@ -60,11 +60,10 @@ def _check_one_shared_stage(sweep: Path) -> Path:
 
 def test_smoke_sweep_end_to_end_with_baselines_report_and_a_rerun(tmp_path):
     sweep = tmp_path / "smoke"
-    r = _sweep(tmp_path, sweep)
-    assert r.stdout.count("done in") == 2, r.stdout
+    r = _sweep(tmp_path, sweep, "recipe.policy=sac,los")  # the baseline: jobs of the same multirun
+    assert r.stdout.count("done in") == 4, r.stdout
     _check_table1(sweep, "sac", "sac-smoke")
     _check_one_shared_stage(sweep)
-    _sweep(tmp_path, sweep, "recipe.policy=los")  # the baseline: jobs of a multirun too
     _check_table1(sweep, "los", None)  # auv-report names it by its policy
 
     before = {p: p.stat().st_mtime_ns for p in sweep.glob("*/eval/table1.json")}

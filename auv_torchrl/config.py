@@ -39,6 +39,7 @@ class AlgoConfig:
     init_random_frames: int = MISSING  # uniform-random moves before the first update
     front_bias: float = MISSING  # added to the initial `front` logit of every actor (docs/TRAINING.md)
     critic_warmup_updates: int = MISSING  # the run's first N updates train the critics only (warm starts)
+    actor_ema: float | None = MISSING  # in [0, 1): the evaluated, exported actors average the learner's
 
 
 @dataclass

@@ -217,6 +217,7 @@ class SACAgents(nn.Module):
         min_alpha: float | None = 1e-4,
         max_alpha: float | None = None,
         front_bias: float = 0.0,
+        actor_ema: float | None = None,
         device: torch.device | str = "cpu",
     ):
         super().__init__()
@@ -246,6 +247,33 @@ class SACAgents(nn.Module):
         self.optim_actor = torch.optim.Adam(self.loss.actor_network_params.parameters(), lr=lr)
         self.optim_critic = torch.optim.Adam(self.loss.qvalue_network_params.parameters(), lr=lr)
         self.optim_alpha = torch.optim.Adam([self.loss.log_alpha], lr=lr)
+        self.actor_ema = None if actor_ema is None else float(actor_ema)
+        if self.actor_ema is not None:  # evaluated and exported in place of the learner's actor
+            self.avg_actor = copy.deepcopy(self.actor).requires_grad_(False)
+
+    @property
+    def eval_actor(self) -> nn.Module:
+        """The actors that are evaluated and exported: with actor_ema, the exponential moving average of the
+        learner's over its updates (weight `1 - actor_ema` for the newest), else the learner's own."""
+        return self.actor if self.actor_ema is None else self.avg_actor
+
+    @torch.no_grad()
+    def _average_actor(self) -> None:
+        for avg, new in zip(self.avg_actor.parameters(), self.actor.parameters(), strict=True):
+            avg.lerp_(new, 1.0 - self.actor_ema)
+        for avg, new in zip(self.avg_actor.buffers(), self.actor.buffers(), strict=True):
+            avg.copy_(new)
+
+    def fit_state(self, state: dict) -> dict:
+        """A checkpoint's agents state for these agents: without an averaged actor (a run without actor_ema)
+        the average starts from the checkpoint's actor; one these agents do not keep is left out."""
+        state = dict(state)
+        has_avg = any(k.startswith("avg_actor.") for k in state)
+        if self.actor_ema is not None and not has_avg:
+            state.update({"avg_" + k: v for k, v in state.items() if k.startswith("actor.")})
+        elif self.actor_ema is None and has_avg:
+            state = {k: v for k, v in state.items() if not k.startswith("avg_actor.")}
+        return state
 
     @property
     def optimizers(self):
@@ -282,4 +310,6 @@ class SACAgents(nn.Module):
         for opt in opts:
             opt.step()
         self.target_updater.step()
+        if actor and self.actor_ema is not None:
+            self._average_actor()
         return {k: v.detach() for k, v in res.items()}

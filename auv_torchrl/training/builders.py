@@ -36,6 +36,7 @@ def make_agents(cfg: DictConfig, device="cpu") -> SACAgents:
         min_alpha=a.min_alpha,
         max_alpha=a.max_alpha,
         front_bias=float(a.get("front_bias", 0.0)),
+        actor_ema=a.get("actor_ema"),
         device=device,
     )
 

@@ -109,7 +109,7 @@ def load_agents(agents, path: str | Path) -> Path:
     except Exception as exc:
         raise CheckpointError(f"cannot read the agents of {ckpt}: {exc}") from None
     try:
-        agents.load_state_dict(state)
+        agents.load_state_dict(agents.fit_state(state))
     except RuntimeError as exc:  # missing keys or other shapes: another camera size, AUV count or model
         first = str(exc).strip().splitlines()
         detail = "; ".join(line.strip() for line in first[1:3]) or first[0]

@@ -134,10 +134,14 @@ class Experiment:
         )
 
     def _setup_policy(self) -> None:
-        """The actor that the collectors and the evaluator run: the learner's own (shared weights) where
-        collector.policy_device is the learner's device, else a copy there that `_update` refreshes."""
-        actor = self.agents.actor
-        self.policy = actor if self.policy_device == self.device else policy_copy(actor, self.policy_device)
+        """The actor that the collectors run: the learner's own (shared weights) where collector.policy_device
+        is the learner's device, else a copy there that `_update` refreshes. The evaluator runs the same, or
+        with algo.actor_ema the averaged actors (a copy on collector.policy_device, refreshed per round)."""
+        actor, avg, here = self.agents.actor, self.agents.eval_actor, self.policy_device == self.device
+        self.policy = actor if here else policy_copy(actor, self.policy_device)
+        self.eval_policy = (
+            self.policy if avg is actor else avg if here else policy_copy(avg, self.policy_device)
+        )
 
     def run(self) -> dict:
         """Collect until collector.total_frames, then the final evaluation, checkpoint and policy.pt."""
@@ -257,8 +261,10 @@ class Experiment:
         self.clock.lap("eval")
 
     def _trigger_eval(self, frames: int) -> bool:
+        if self.eval_policy is not self.policy and self.eval_policy is not self.agents.eval_actor:
+            sync_policy(self.eval_policy, self.agents.eval_actor)
         with signals_blocked():  # the evaluator's thread may start its worker now: see training/preempt.py
-            return self.evaluator.trigger(self.policy, frames, self._train_seconds())
+            return self.evaluator.trigger(self.eval_policy, frames, self._train_seconds())
 
     def _train_seconds(self) -> float:
         """The run's wall time in its loop so far, over all of its resumed parts."""
@@ -341,7 +347,7 @@ class Experiment:
             "device": str(self.device),
             "env": self.cfg_container["env"],
         }
-        save_policy(self.run_dir / "policy.pt", self.agents.actor, self.spec, meta=meta)
+        save_policy(self.run_dir / "policy.pt", self.agents.eval_actor, self.spec, meta=meta)
         summary = {
             "frames": state["frames"],
             "resumed_from_frames": self.resumed_from,

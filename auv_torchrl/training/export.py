@@ -36,7 +36,7 @@ def export_policy(checkpoint: str | Path, out_dir: str | Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(cfg_file, out / "config.yaml")
     env = OmegaConf.to_container(cfg.env, resolve=True)
-    return save_policy(out / "policy.pt", agents.actor, net_spec(cfg),
+    return save_policy(out / "policy.pt", agents.eval_actor, net_spec(cfg),
                        meta={"frames": frames, "checkpoint": str(ckpt), "env": env})  # fmt: skip
 
 

@@ -40,8 +40,9 @@ def stage_key(stage: DictConfig) -> str:
     """A hash of what makes the stage: its training config but the logger, and the rule that picks its start."""
     train = OmegaConf.to_container(stage, resolve=True)
     train.pop("logger", None)
-    if train.get("eval", {}).get("intensity", 0) is None:  # unset: the hash of stages made before the key
-        train["eval"].pop("intensity")
+    for group, key in (("eval", "intensity"), ("algo", "actor_ema")):  # unset: the hash from before the key
+        if key in train.get(group, {}) and train[group][key] is None:
+            train[group].pop(key)
     recipe = train.pop("recipe")
     choice = {k: recipe[k] for k in ("select", "val_episodes", "val_seed_offset")}
     text = json.dumps({"train": train, "choice": choice}, sort_keys=True)

@@ -92,6 +92,10 @@ def check_config(cfg: DictConfig, devices: bool = True) -> None:
         (a.alpha_init > 0, f"algo.alpha_init must be > 0, got {a.alpha_init}"),
         (a.min_alpha > 0, f"algo.min_alpha must be > 0, got {a.min_alpha}"),
         (a.updates_per_batch >= 1, f"algo.updates_per_batch must be >= 1, got {a.updates_per_batch}"),
+        (
+            a.actor_ema is None or 0 <= a.actor_ema < 1,
+            f"algo.actor_ema must be in [0, 1) or null, got {a.actor_ema}",
+        ),
         (e.episodes >= 1, f"eval.episodes must be >= 1, got {e.episodes}"),
         (e.every_frames >= 0, f"eval.every_frames must be >= 0 (0 = no evaluation), got {e.every_frames}"),
         (

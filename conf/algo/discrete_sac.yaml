@@ -17,4 +17,5 @@ max_alpha: null  # no ceiling
 updates_per_batch: 16  # gradient steps per collected batch (docs/TRAINING.md, "Learning speed")
 init_random_frames: 1000
 front_bias: 0.0  # > 0: initial actors favour `front` (1.5: ~47% vs 17% uniform); docs/TRAINING.md
+actor_ema: null  # e.g. 0.999: evaluate and export the actors' moving average over updates; null: the learner's
 critic_warmup_updates: 0  # the first N updates train the critics only (a warm start: init_from)

@@ -17,3 +17,4 @@ updates_per_batch: 1
 init_random_frames: 1000
 front_bias: 0.0
 critic_warmup_updates: 0
+actor_ema: null

@@ -60,7 +60,7 @@ def test_robust_preset_is_the_warm_start_at_1_ms_chosen_per_auv_over_the_four_in
     check_recipe(cfg)
 
 
-def test_stage_key_is_unchanged_by_an_unset_eval_intensity():
+def test_stage_key_is_unchanged_by_an_unset_eval_intensity_or_actor_ema():
     """Stages cached before eval.intensity existed keep their hash while it is null; set, it makes another."""
     from omegaconf import OmegaConf
 
@@ -69,10 +69,12 @@ def test_stage_key_is_unchanged_by_an_unset_eval_intensity():
 
     stage = stage_config(compose_cfg(["experiment=table1"]))
     key = stage_key(stage)
-    before = OmegaConf.create(OmegaConf.to_container(stage, resolve=True))  # a stage's config before the key
+    before = OmegaConf.create(OmegaConf.to_container(stage, resolve=True))  # a stage's config before the keys
     del before.eval["intensity"]
+    del before.algo["actor_ema"]
     assert stage_key(before) == key
     assert stage_key(stage_config(compose_cfg(["experiment=table1", "eval.intensity=0.5"]))) != key
+    assert stage_key(stage_config(compose_cfg(["experiment=table1", "algo.actor_ema=0.999"]))) != key
 
 
 def test_warm_keep_sets_the_warm_runs_kept_checkpoints_and_leaves_the_stage_alone():

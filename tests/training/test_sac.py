@@ -322,3 +322,49 @@ def test_front_bias_prior_and_height_scale():
     torch.testing.assert_close(diff[:, 4], torch.full((3,), 2.0))
     scale = plain.actor.module[0].module.inputs.vec_scale
     torch.testing.assert_close(scale[3:6], torch.tensor([0.02, 0.02, 0.5]))
+
+
+def test_actor_ema_averages_the_learners_actors_and_leaves_learning_alone(rollout):
+    """algo.actor_ema: eval_actor is the moving average of the learner's actor after each full update (not
+    after a critics-only one); the learner's own weights are those of a run without it."""
+    torch.manual_seed(6)
+    plain = SACAgents(NetSpec(image_size=16), **HP)
+    torch.manual_seed(6)
+    agents = SACAgents(NetSpec(image_size=16), **HP, actor_ema=0.75)
+    assert plain.eval_actor is plain.actor and agents.eval_actor is agents.avg_actor
+    want = [p.detach().clone() for p in agents.actor.parameters()]
+    agents.update(rollout, actor=False)  # critics only: the actors and their average stay
+    plain.update(rollout, actor=False)
+    for _ in range(3):
+        torch.manual_seed(7)
+        agents.update(rollout)
+        torch.manual_seed(7)
+        plain.update(rollout)
+        want = [0.75 * w + 0.25 * p.detach() for w, p in zip(want, agents.actor.parameters(), strict=True)]
+    for w, avg, p, q in zip(
+        want, agents.avg_actor.parameters(), agents.actor.parameters(), plain.actor.parameters(), strict=True
+    ):
+        torch.testing.assert_close(avg, w)
+        assert torch.equal(p, q)  # the learner's trajectory is the same
+    assert any(
+        not torch.equal(a, p)
+        for a, p in zip(agents.avg_actor.parameters(), agents.actor.parameters(), strict=True)
+    )
+
+
+def test_a_checkpoint_without_an_average_starts_it_from_its_actors():
+    """fit_state: a run with actor_ema warm-started from one without starts its average at that run's actors;
+    the other way round the average is left out (the learner's actors go on)."""
+    torch.manual_seed(8)
+    plain = SACAgents(NetSpec(image_size=16), **HP)
+    torch.manual_seed(9)
+    agents = SACAgents(NetSpec(image_size=16), **HP, actor_ema=0.99)
+    agents.load_state_dict(agents.fit_state(plain.state_dict()))
+    for a, b, c in zip(
+        agents.avg_actor.parameters(), agents.actor.parameters(), plain.actor.parameters(), strict=True
+    ):
+        assert torch.equal(a, c) and torch.equal(b, c)
+    again = SACAgents(NetSpec(image_size=16), **HP)
+    again.load_state_dict(again.fit_state(agents.state_dict()))  # strict: no avg_actor keys left
+    with pytest.raises(RuntimeError, match="avg_actor"):
+        again.load_state_dict(agents.state_dict())

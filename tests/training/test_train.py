@@ -452,6 +452,30 @@ def test_init_from_loads_another_runs_agents(tiny_run):
     assert any(not torch.equal(fresh[k], saved[k]) for k in saved)  # training changed them: not a no-op
 
 
+@pytest.mark.slow
+def test_actor_ema_run_exports_and_checkpoints_the_averaged_actors(tiny_run, tmp_path):
+    """algo.actor_ema on a warm start from a run without it: its average starts at that run's actors, the
+    checkpoints keep it, and policy.pt and a checkpoint's export are the averaged actors, not the learner's."""
+    from torchrl.checkpoint import Checkpoint
+
+    from auv_torchrl.agents.policy_io import read_policy_file
+    from auv_torchrl.training.checkpoints import resolve_resume
+    from auv_torchrl.training.export import export_policy
+
+    run_dir = tmp_path / "ema"
+    proc = run_train([*TINY, "algo.actor_ema=0.9", f"init_from={tiny_run[0]}"], run_dir)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    state = Checkpoint.read_component(resolve_resume(run_dir), "agents")
+    avg = {k[len("avg_actor.") :]: v for k, v in state.items() if k.startswith("avg_actor.")}
+    learner = {k[len("actor.") :]: v for k, v in state.items() if k.startswith("actor.")}
+    assert avg.keys() == learner.keys() and any(not torch.equal(avg[k], learner[k]) for k in avg)
+    shipped = read_policy_file(run_dir / "policy.pt")["state_dict"]
+    assert all(torch.equal(shipped[k], avg[k]) for k in avg)
+    export_policy(resolve_resume(run_dir), tmp_path / "export")
+    exported = read_policy_file(tmp_path / "export" / "policy.pt")["state_dict"]
+    assert all(torch.equal(exported[k], avg[k]) for k in avg)
+
+
 def test_init_from_bad_checkpoint_is_named_before_the_run_dir(tiny_run, tmp_path):
     from auv_torchrl.training.experiment import train
 
@@ -729,7 +753,9 @@ def test_ship_puts_policy_config_and_source_into_the_package_dir(tiny_run, tmp_p
     picks = [str(run_dir / "policy.pt")] * 3
     compose_policy(composed / "policy.pt", picks, meta={"selected": [{"policy": p} for p in picks]})
     shutil.copyfile(run_dir / "config.yaml", composed / "config.yaml")
-    assert main([str(composed), *args[1:], "--commit", "0" * 40]) == 0 and "3 actors" in capsys.readouterr().out
+    assert (
+        main([str(composed), *args[1:], "--commit", "0" * 40]) == 0 and "3 actors" in capsys.readouterr().out
+    )
     source = json.loads((dest / "SOURCE.json").read_text())
     assert source["frames"] is None  # the actors' paths are relative to the folder above the sweep's job
     assert source["actors"] == [str((run_dir / "policy.pt").relative_to(tmp_path.parent))] * 3

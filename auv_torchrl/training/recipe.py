@@ -118,6 +118,8 @@ def check_recipe(cfg: DictConfig, devices: bool = True) -> None:
         (r.keep >= 1, f"recipe.keep must be >= 1, got {r.keep}"),
         (r.warm_keep is None or r.warm_keep >= 1, f"recipe.warm_keep must be >= 1 or null, got {r.warm_keep}"),
         (staged or r.warm_keep is None, "recipe.warm_keep needs recipe.start_intensity (it is for the warm starts)"),
+        (staged or r.warm_actor_ema is None,
+         "recipe.warm_actor_ema needs recipe.start_intensity (it is for the warm starts)"),
         (r.eval_workers >= 1, f"recipe.eval_workers must be >= 1, got {r.eval_workers}"),
         (staged or r.start_frames == 0, "recipe.start_frames needs recipe.start_intensity (the start stage's current)"),
         (staged or r.warm_frames is None, "recipe.warm_frames needs recipe.start_intensity (a warm start from the stage)"),
@@ -150,6 +152,8 @@ def job_config(cfg: DictConfig, stage: dict | None) -> DictConfig:
     c.algo.critic_warmup_updates = int(cfg.recipe.warmup_updates)
     if cfg.recipe.warm_keep is not None:
         c.checkpoint.keep = int(cfg.recipe.warm_keep)
+    if cfg.recipe.warm_actor_ema is not None:
+        c.algo.actor_ema = float(cfg.recipe.warm_actor_ema)
     return c
 
 

@@ -77,9 +77,9 @@ def test_stage_key_is_unchanged_by_an_unset_eval_intensity_or_actor_ema():
     assert stage_key(stage_config(compose_cfg(["experiment=table1", "algo.actor_ema=0.999"]))) != key
 
 
-def test_warm_keep_sets_the_warm_runs_kept_checkpoints_and_leaves_the_stage_alone():
-    """recipe.warm_keep changes the job's checkpoint.keep only: the stage (its config, its cache key) is the
-    same, so a job with more kept warm checkpoints reuses the seed's stage."""
+def test_warm_keys_set_the_warm_run_and_leave_the_stage_alone():
+    """recipe.warm_keep and recipe.warm_actor_ema change the job's checkpoint.keep and algo.actor_ema only: the
+    stage (its config, its cache key) is the same, so such a job reuses the seed's stage."""
     from auv_torchrl.config import compose as compose_cfg
     from auv_torchrl.training.recipe import job_config
     from auv_torchrl.training.stages import stage_config, stage_key
@@ -90,6 +90,12 @@ def test_warm_keep_sets_the_warm_runs_kept_checkpoints_and_leaves_the_stage_alon
     assert job_config(more, {"start": "s"}).checkpoint.keep == 6
     assert stage_config(more).checkpoint.keep == 3
     assert stage_key(stage_config(more)) == stage_key(stage_config(base))
+    ema = compose_cfg(["experiment=robust", "recipe.warm_actor_ema=0.999"])
+    check_recipe(ema)  # the job's config too: algo.actor_ema in range
+    assert (
+        job_config(ema, {"start": "s"}).algo.actor_ema == 0.999 and stage_config(ema).algo.actor_ema is None
+    )
+    assert stage_key(stage_config(ema)) == stage_key(stage_config(base))
 
 
 def test_plain_recipe_is_make_train():
@@ -119,6 +125,8 @@ def test_plain_recipe_is_make_train():
         (["experiment=robust", "recipe.eval_workers=0"], "recipe.eval_workers must be >= 1"),
         (["experiment=robust", "recipe.warm_keep=0"], "recipe.warm_keep must be >= 1 or null"),
         (["recipe.warm_keep=4"], "recipe.warm_keep needs recipe.start_intensity"),
+        (["recipe.warm_actor_ema=0.99"], "recipe.warm_actor_ema needs recipe.start_intensity"),
+        (["experiment=robust", "recipe.warm_actor_ema=1.5"], "algo.actor_ema must be in"),
     ],
 )  # fmt: skip
 def test_contradictory_settings_are_named(overrides, message):

@@ -2,6 +2,7 @@
 
     python -m auv_torchrl.training.select OUT_DIR VALIDATION_JSON...
     python -m auv_torchrl.training.select --best VALIDATION_JSON...    # the best whole candidate's dir
+    python -m auv_torchrl.training.select --summary OUT_DIR/chosen.json  # every candidate's validation
 
 Each VALIDATION_JSON is the auv-eval result (policy=checkpoint) of one candidate policy, all on the same
 episodes (intensity, episode count, seed, seed_offset) of the same env and current settings. Each AUV has its own actor, so a
@@ -167,6 +168,40 @@ def _files(cand: dict) -> str | list[str]:
     return cand["files"][0] if len(cand["files"]) == 1 else cand["files"]
 
 
+def summary(chosen_json: str | Path) -> dict:
+    """The rule, the choice and each candidate's validation success per intensity, read from chosen.json and
+    the validation results it names. A candidate is "job <checkpoint>" when it lies in the selecting job's
+    dir (chosen.json's grandparent), else "stage <checkpoint>"."""
+    path = Path(chosen_json)
+    try:
+        chosen = json.loads(path.read_text())
+        files = chosen["candidates"]
+        picked = [a["policy"] for a in chosen["agents"]]
+    except FileNotFoundError:
+        raise CheckpointError(f"select: {path} does not exist") from None
+    except (ValueError, KeyError, TypeError) as exc:
+        raise CheckpointError(f"select: {path} is not a chosen.json ({type(exc).__name__}: {exc})") from None
+    job = path.resolve().parent.parent
+    names, rows = {}, {}
+    for group in files:
+        group = [group] if isinstance(group, str) else group
+        per = [read_candidate(Path(f)) for f in group]
+        policy = per[0]["policy"]
+        name = f"{'job' if job in policy.resolve().parents else 'stage'} {_run_dir(policy).name}"
+        names[str(policy)] = name
+        rows[name] = {
+            str(c["same"]["intensity"]): {"mean": round(c["mean"], 4), "per_agent": c["per_agent"],
+                                          "episodes": c["same"]["episodes"]}
+            for c in sorted(per, key=lambda c: c["same"]["intensity"])
+        }  # fmt: skip
+    return {
+        "rule": chosen["rule"] + " (success averaged over the validation intensities)",
+        "chosen per AUV": [names.get(p, p) for p in picked],
+        "validation episodes": {k: chosen[k] for k in (*SAME, "seed_offset") if k in chosen},
+        "candidates": rows,
+    }
+
+
 def _run_dir(policy: Path) -> Path:
     return policy if policy.is_dir() else policy.parent
 
@@ -180,12 +215,22 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="no OUT_DIR: print the dir of the candidate best on mean success (launch SELECT=1)",
     )
+    p.add_argument(
+        "--summary",
+        action="store_true",
+        help="no OUT_DIR: print the JSON summary of a chosen.json (each candidate's validation success)",
+    )
     p.add_argument("out_dir", nargs="?", help="where policy.pt, config.yaml and chosen.json go")
     p.add_argument("results", nargs="+", help="auv-eval JSON of each candidate on the validation episodes")
     args = p.parse_args(argv)
-    if not args.best and args.out_dir is None:
-        p.error("give OUT_DIR and at least one VALIDATION_JSON (or --best)")
+    if not (args.best or args.summary) and args.out_dir is None:
+        p.error("give OUT_DIR and at least one VALIDATION_JSON (or --best, or --summary CHOSEN_JSON)")
     try:
+        if args.summary:
+            if args.out_dir is not None or len(args.results) != 1:
+                p.error("--summary takes one CHOSEN_JSON")
+            print(json.dumps(summary(args.results[0]), indent=1))
+            return 0
         if args.best:
             print(best_whole([args.out_dir, *args.results] if args.out_dir else args.results))
             return 0

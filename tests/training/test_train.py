@@ -558,6 +558,15 @@ def test_best_whole_candidate_over_several_intensities_by_its_mean(tiny_run, tmp
     assert chosen["agents"][0]["validation"] == [str(b25), str(b100)]
     # per AUV over both: 200 gives 0.5 / 0.75 / 0.5, 400 gives 0.75 / 0.75 / 0.75 (AUV2 tied: the higher mean)
     assert [x["policy"] for x in chosen["agents"]] == [str(p400 / "policy.pt")] * 3
+    capsys.readouterr()
+    assert main(["--summary", str(tmp_path / "sel" / "chosen.json")]) == 0  # sel's job dir: tmp_path
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["chosen per AUV"] == [f"job {p400.name}"] * 3
+    assert summary["candidates"][f"job {p200.name}"]["1.0"]["per_agent"] == [0.0, 0.5, 0.0]
+    assert summary["candidates"][f"job {p400.name}"]["0.25"] == {"mean": 0.6667, "per_agent": [0.5, 1.0, 0.5],
+                                                                "episodes": 2}  # fmt: skip
+    assert main(["--summary", str(tmp_path / "none.json")]) == 2
+    assert "none.json does not exist" in capsys.readouterr().err
     assert main(["--best", str(a25), str(a100), str(b25)]) == 2
     assert "not evaluated at the same intensities" in capsys.readouterr().err
     assert main(["--best", str(a25), str(a25), str(b25), str(b100)]) == 2

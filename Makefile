@@ -16,11 +16,16 @@ $(STAMP): pyproject.toml setup.py
 
 install: $(STAMP)
 
+# pytest-xdist: one worker per core (at most 4), each test file on one worker (its module fixtures built
+# once); TEST_JOBS=0 runs in one process
+TEST_JOBS ?= auto
+XDIST = -n $(TEST_JOBS) --maxprocesses 4 --dist loadfile
+
 test: $(STAMP)
-	$(BIN)/pytest -m "not slow" $(ARGS)
+	$(BIN)/pytest -m "not slow" $(XDIST) $(ARGS)
 
 test-all: $(STAMP)
-	$(BIN)/pytest $(ARGS)
+	$(BIN)/pytest $(XDIST) $(ARGS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check auv_torchrl tests

@@ -17,24 +17,13 @@ import numpy as np
 
 from auv_torchrl.errors import OceanDataError, OutOfDomainError
 from auv_torchrl.ocean.grid import LocalProjection, bilinear, locate
-from auv_torchrl.ocean.vertical import s_levels, stretching, z_levels
+from auv_torchrl.ocean.scoord import filled as _filled
+from auv_torchrl.ocean.scoord import read_scoord
+from auv_torchrl.ocean.vertical import z_levels
 
 TIME_OUTSIDE = ("error", "clamp", "periodic")
 BOTTOM = ("log", "constant")
 CACHE_BYTES = 32 * 2**20  # decoded snapshots kept per reader (the whole packaged file fits)
-
-
-def _filled(a) -> np.ndarray:
-    return np.ma.filled(np.ma.asarray(a).astype(np.float64), np.nan)
-
-
-def _scalar(ds, name, path):
-    if name not in ds.variables:
-        return None
-    v = _filled(ds.variables[name][...]).ravel()
-    if v.size != 1 or not np.isfinite(v[0]):
-        raise OceanDataError(f"{path}: s-coordinate parameter {name!r} is not a finite scalar")
-    return float(v[0])
 
 
 class RomsData:
@@ -150,50 +139,10 @@ class RomsData:
         if not self.has_w:
             warnings.warn(f"{path}: no 'w' variable; vertical velocity is taken as 0", stacklevel=3)
         self.has_zeta = "zeta" in ds.variables
-        self._read_scoord(ds, path)
+        sc = read_scoord(ds, path, n, float(self.h[self.mask].min()))
+        self.vtransform, self.hc, self.s_rho, self.s_w, self.cs_r, self.cs_w = sc
         self.proj = LocalProjection(float(np.mean(self.lon)), float(np.mean(self.lat)))
         self.gx, self.gy = self.proj.to_xy(self.lon, self.lat)
-
-    def _read_scoord(self, ds, path):
-        vt = _scalar(ds, "Vtransform", path)
-        hc = _scalar(ds, "hc", path)
-        if vt is None or hc is None:
-            missing = [k for k, x in (("Vtransform", vt), ("hc", hc)) if x is None]
-            raise OceanDataError(f"{path}: s-coordinate parameter(s) {missing} missing")
-        self.vtransform, self.hc = int(vt), hc
-        if self.vtransform not in (1, 2):
-            raise OceanDataError(f"{path}: Vtransform must be 1 or 2, got {self.vtransform}")
-        if self.vtransform == 1 and self.hc > float(self.h[self.mask].min()):
-            raise OceanDataError(
-                f"{path}: Vtransform 1 needs hc <= min(h), got hc={self.hc}, min(h)={self.h[self.mask].min()}"
-            )
-        self.s_rho, self.s_w = s_levels(self.n, "rho"), s_levels(self.n, "w")
-        if "s_rho" in ds.variables:
-            self.s_rho = _filled(ds["s_rho"][...])
-        if "s_w" in ds.variables:  # otherwise rebuilt from its dimension: (k - N)/N
-            self.s_w = _filled(ds["s_w"][...])
-        if "Cs_r" in ds.variables and "Cs_w" in ds.variables:
-            self.cs_r, self.cs_w = _filled(ds["Cs_r"][...]), _filled(ds["Cs_w"][...])
-        else:
-            vs, ts, tb = (_scalar(ds, k, path) for k in ("Vstretching", "theta_s", "theta_b"))
-            if vs is None or ts is None or tb is None:
-                raise OceanDataError(
-                    f"{path}: s-coordinate parameters missing: need Cs_r and Cs_w, or Vstretching, theta_s, theta_b"
-                )
-            if int(vs) not in (1, 2, 3, 4):
-                raise OceanDataError(f"{path}: Vstretching must be 1, 2, 3 or 4, got {int(vs)}")
-            self.cs_r, self.cs_w = (
-                stretching(int(vs), self.s_rho, ts, tb),
-                stretching(int(vs), self.s_w, ts, tb),
-            )
-        for name, a, k in (
-            ("s_rho", self.s_rho, self.n),
-            ("Cs_r", self.cs_r, self.n),
-            ("s_w", self.s_w, self.n + 1),
-            ("Cs_w", self.cs_w, self.n + 1),
-        ):
-            if a.shape != (k,) or not np.isfinite(a).all():
-                raise OceanDataError(f"{path}: {name} must hold {k} finite values, got shape {a.shape}")
 
     def _read_times(self):
         t_all, where = [], []

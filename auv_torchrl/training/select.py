@@ -210,12 +210,13 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="python -m auv_torchrl.training.select", description=__doc__.split("\n")[0]
     )
-    p.add_argument(
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument(
         "--best",
         action="store_true",
         help="no OUT_DIR: print the dir of the candidate best on mean success (launch SELECT=1)",
     )
-    p.add_argument(
+    mode.add_argument(
         "--summary",
         action="store_true",
         help="no OUT_DIR: print the JSON summary of a chosen.json (each candidate's validation success)",

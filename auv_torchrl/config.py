@@ -134,6 +134,7 @@ class RecipeConfig:
     flip: float = MISSING  # every stage's collector.flip_current_v
     select: str = MISSING  # SELECTIONS
     val_episodes: int = MISSING  # validation episodes per candidate checkpoint and intensity (select != none)
+    start_val_episodes: int | None = MISSING  # the start stage's choice instead; None: val_episodes
     val_intensities: list[float] | None = MISSING  # where candidates are validated; None: the job's intensity
     val_seed_offset: int = MISSING  # their env seeds: seed + val_seed_offset + k, away from Table 1's
     keep: int = MISSING  # kept checkpoints of every stage (checkpoint.keep): the selection's candidates

@@ -116,6 +116,10 @@ def check_recipe(cfg: DictConfig, devices: bool = True) -> None:
         (r.val_intensities is None or len(r.val_intensities) >= 1, "recipe.val_intensities: give a list of m/s, or null"),
         (r.eval_intensities is None or len(r.eval_intensities) >= 1, "recipe.eval_intensities: give a list of m/s, or null"),
         (r.keep >= 1, f"recipe.keep must be >= 1, got {r.keep}"),
+        (r.start_val_episodes is None or r.start_val_episodes >= 1,
+         f"recipe.start_val_episodes must be >= 1 or null, got {r.start_val_episodes}"),
+        (staged or r.start_val_episodes is None,
+         "recipe.start_val_episodes needs recipe.start_intensity (it is for the start stage's choice)"),
         (r.warm_keep is None or r.warm_keep >= 1, f"recipe.warm_keep must be >= 1 or null, got {r.warm_keep}"),
         (staged or r.warm_keep is None, "recipe.warm_keep needs recipe.start_intensity (it is for the warm starts)"),
         (staged or r.warm_actor_ema is None,
@@ -161,16 +165,20 @@ def validation(cfg: DictConfig, job: Path, stage: dict | None) -> list[Path]:
     """Validation results of every candidate at the job's intensity (or at each of recipe.val_intensities): the
     stage's kept checkpoints, then the job's. Those of the stage are written in the job dir
     (JOB/select/stage-<checkpoint>.json; with val_intensities stage-<checkpoint>_i<X>.json): jobs only read
-    the stage, except that at its own intensity its results are there already."""
+    the stage, except that at its own intensity its results are there already (used when the stage's choice
+    played recipe.val_episodes)."""
     given = cfg.recipe.val_intensities
     intensities = [float(cfg.current.intensity)] if given is None else [float(x) for x in given]
+    start_eps = cfg.recipe.start_val_episodes
+    same_episodes = start_eps is None or int(start_eps) == int(cfg.recipe.val_episodes)
     wanted = []
     kept = export_kept(job)
     for inten in intensities:
         for cand in [] if stage is None else stage["candidates"]:
             own = cand / f"validation_i{inten}.json"
             name = f"stage-{cand.name}" + ("" if given is None else f"_i{inten}")
-            wanted.append((cand, inten, own if own.is_file() else job / "select" / f"{name}.json"))
+            reuse = same_episodes and own.is_file()
+            wanted.append((cand, inten, own if reuse else job / "select" / f"{name}.json"))
         wanted += [(cand, inten, cand / f"validation_i{inten}.json") for cand in kept]
     return validate(cfg, wanted)
 

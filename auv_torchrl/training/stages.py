@@ -26,13 +26,16 @@ STAGE_FILE = "stage.json"
 
 def stage_config(cfg: DictConfig) -> DictConfig:
     """The start stage's training config: the job's, at recipe.start_intensity for recipe.start_frames, from
-    scratch, without its replay in the checkpoints (the warm starts begin with a fresh buffer)."""
+    scratch, without its replay in the checkpoints (the warm starts begin with a fresh buffer), its choice
+    on recipe.start_val_episodes (if set) validation episodes."""
     s = copy.deepcopy(cfg)
     s.current.intensity, s.current.intensity_range = float(cfg.recipe.start_intensity), None
     s.collector.total_frames = int(cfg.recipe.start_frames)
     s.init_from, s.resume = None, None
     s.algo.critic_warmup_updates = 0
     s.checkpoint.save_buffer = False
+    if cfg.recipe.start_val_episodes is not None:  # under the key the stage's hash has always read
+        s.recipe.val_episodes = int(cfg.recipe.start_val_episodes)
     return s
 
 

@@ -14,6 +14,7 @@ warmup_updates: 0       # a warm start's first updates train the critics only (a
 flip: 0.5               # collector.flip_current_v of every stage: the chance a training current's v is negated
 select: none            # none: the final policy | policy: the best kept checkpoint | agent: the best per AUV
 val_episodes: 50        # select: validation episodes per kept checkpoint, at the job's intensity
+start_val_episodes: null  # the start stage's choice (at start_intensity) plays these instead; null: val_episodes
 val_intensities: null   # where candidates are validated (their mean over them decides); null: the job's intensity
 val_seed_offset: 2000000  # their env seeds: seed + this + k (Table 1's: eval.seed_offset, 1000000)
 keep: 2                 # kept checkpoints of every stage (checkpoint.keep)

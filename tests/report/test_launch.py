@@ -98,6 +98,40 @@ def test_warm_keys_set_the_warm_run_and_leave_the_stage_alone():
     assert stage_key(stage_config(ema)) == stage_key(stage_config(base))
 
 
+def test_start_val_episodes_keeps_the_stage_and_its_key():
+    """recipe.val_episodes=100 with recipe.start_val_episodes=50 validates the job's candidates on 100 episodes
+    and leaves the stage's choice (50) and its cache key as they were; without it the stage is another."""
+    from auv_torchrl.config import compose as compose_cfg
+    from auv_torchrl.training.stages import stage_config, stage_key
+
+    base = compose_cfg(["experiment=robust"])
+    more = compose_cfg(["experiment=robust", "recipe.val_episodes=100", "recipe.start_val_episodes=50"])
+    check_recipe(more)
+    assert stage_config(more).recipe.val_episodes == 50 and more.recipe.val_episodes == 100
+    assert stage_key(stage_config(more)) == stage_key(stage_config(base))
+    assert stage_key(
+        stage_config(compose_cfg(["experiment=robust", "recipe.val_episodes=100"]))
+    ) != stage_key(stage_config(base))
+
+
+def test_a_job_reuses_the_stage_s_validation_only_on_the_same_episodes(tmp_path):
+    """At the start intensity a job reads the stage's own validation result, unless the stage's choice played
+    another number of episodes (recipe.start_val_episodes): then the job's own result in JOB/select."""
+    from auv_torchrl.config import compose as compose_cfg
+    from auv_torchrl.training.recipe import validation
+
+    cand, job = tmp_path / "stage" / "select" / "checkpoint-1", tmp_path / "job"
+    (job / "select").mkdir(parents=True)
+    cand.mkdir(parents=True)
+    for path in (cand / "validation_i0.5.json", job / "select" / "stage-checkpoint-1_i0.5.json"):
+        path.write_text("{}")  # both there: nothing is played
+    stage = {"candidates": [cand]}
+    overrides = ["experiment=robust", "recipe.val_intensities=[0.5]"]
+    assert validation(compose_cfg(overrides), job, stage) == [cand / "validation_i0.5.json"]
+    other = compose_cfg([*overrides, "recipe.val_episodes=100", "recipe.start_val_episodes=50"])
+    assert validation(other, job, stage) == [job / "select" / "stage-checkpoint-1_i0.5.json"]
+
+
 def test_plain_recipe_is_make_train():
     cfg = _compose([])
     assert cfg.recipe.name == "plain" and cfg.recipe.start_intensity is None
@@ -126,6 +160,8 @@ def test_plain_recipe_is_make_train():
         (["experiment=robust", "recipe.warm_keep=0"], "recipe.warm_keep must be >= 1 or null"),
         (["recipe.warm_keep=4"], "recipe.warm_keep needs recipe.start_intensity"),
         (["recipe.warm_actor_ema=0.99"], "recipe.warm_actor_ema needs recipe.start_intensity"),
+        (["recipe.start_val_episodes=50"], "recipe.start_val_episodes needs recipe.start_intensity"),
+        (["experiment=robust", "recipe.start_val_episodes=0"], "recipe.start_val_episodes must be >= 1 or null"),
         (["experiment=robust", "recipe.warm_actor_ema=1.5"], "algo.actor_ema must be in"),
     ],
 )  # fmt: skip

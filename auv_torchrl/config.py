@@ -140,6 +140,7 @@ class RecipeConfig:
     keep: int = MISSING  # kept checkpoints of every stage (checkpoint.keep): the selection's candidates
     warm_keep: int | None = MISSING  # the warm-started job's kept checkpoints instead; None: keep
     warm_actor_ema: float | None = MISSING  # the warm-started job's algo.actor_ema instead; None: algo's
+    warm_algo: dict[str, Any] = MISSING  # algo keys the warm-started job sets instead ({}: none)
     episodes: int = MISSING  # Table 1 episodes at the job's intensity (eval/table1.json); 0: none
     # where the chosen policy plays its Table 1 episodes (eval/table1_i<X>.json each); None: the job's intensity
     eval_intensities: list[float] | None = MISSING

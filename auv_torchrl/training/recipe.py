@@ -23,6 +23,7 @@ from pathlib import Path
 import yaml
 from filelock import FileLock, Timeout
 from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import ValidationError
 
 from auv_torchrl.config import JOB_POLICIES, SELECTIONS
 from auv_torchrl.errors import ConfigError
@@ -124,6 +125,11 @@ def check_recipe(cfg: DictConfig, devices: bool = True) -> None:
         (staged or r.warm_keep is None, "recipe.warm_keep needs recipe.start_intensity (it is for the warm starts)"),
         (staged or r.warm_actor_ema is None,
          "recipe.warm_actor_ema needs recipe.start_intensity (it is for the warm starts)"),
+        (staged or not r.warm_algo, "recipe.warm_algo needs recipe.start_intensity (it is for the warm starts)"),
+        (not (set(r.warm_algo) - set(cfg.algo)),
+         f"recipe.warm_algo: {', '.join(sorted(set(r.warm_algo) - set(cfg.algo)))} not an algo key"),
+        (r.warm_actor_ema is None or "actor_ema" not in r.warm_algo,
+         "recipe.warm_actor_ema and recipe.warm_algo.actor_ema: set one"),
         (r.eval_workers >= 1, f"recipe.eval_workers must be >= 1, got {r.eval_workers}"),
         (staged or r.start_frames == 0, "recipe.start_frames needs recipe.start_intensity (the start stage's current)"),
         (staged or r.warm_frames is None, "recipe.warm_frames needs recipe.start_intensity (a warm start from the stage)"),
@@ -158,6 +164,13 @@ def job_config(cfg: DictConfig, stage: dict | None) -> DictConfig:
         c.checkpoint.keep = int(cfg.recipe.warm_keep)
     if cfg.recipe.warm_actor_ema is not None:
         c.algo.actor_ema = float(cfg.recipe.warm_actor_ema)
+    for key, value in cfg.recipe.warm_algo.items():
+        try:
+            c.algo[key] = value
+        except ValidationError as exc:
+            raise ConfigError(
+                f"recipe.warm_algo.{key}={value!r} is no value of algo.{key}: {str(exc).splitlines()[0]}"
+            ) from None
     return c
 
 

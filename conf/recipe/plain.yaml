@@ -20,6 +20,7 @@ val_seed_offset: 2000000  # their env seeds: seed + this + k (Table 1's: eval.se
 keep: 2                 # kept checkpoints of every stage (checkpoint.keep)
 warm_keep: null         # with a start stage: the warm-started job's kept checkpoints instead; null: keep
 warm_actor_ema: null    # with a start stage: the warm-started job's algo.actor_ema instead; null: algo's
+warm_algo: {}           # with a start stage: algo keys the warm-started job sets instead, e.g. {target_entropy: 0.5}
 episodes: 0             # Table 1 episodes of the chosen policy at the job's intensity (eval/table1.json)
 eval_intensities: null  # a list: those episodes at each of them instead (eval/table1_i<X>.json)
 eval_workers: 1         # processes playing the validation and Table 1 evaluations side by side

@@ -98,6 +98,24 @@ def test_warm_keys_set_the_warm_run_and_leave_the_stage_alone():
     assert stage_key(stage_config(ema)) == stage_key(stage_config(base))
 
 
+def test_warm_algo_sets_the_warm_run_s_algo_keys_only():
+    """recipe.warm_algo sets algo keys of the warm-started job (here its target entropy); the stage and its
+    cache key stay as they are."""
+    from auv_torchrl.config import compose as compose_cfg
+    from auv_torchrl.training.recipe import job_config
+    from auv_torchrl.training.stages import stage_config, stage_key
+
+    base = compose_cfg(["experiment=robust"])
+    cfg = compose_cfg(["experiment=robust", "+recipe.warm_algo.target_entropy=0.54"])
+    check_recipe(cfg)
+    assert job_config(cfg, {"start": "s"}).algo.target_entropy == 0.54
+    assert (
+        stage_config(cfg).algo.target_entropy is None
+        and job_config(base, {"start": "s"}).algo.target_entropy is None
+    )
+    assert stage_key(stage_config(cfg)) == stage_key(stage_config(base))
+
+
 def test_start_val_episodes_keeps_the_stage_and_its_key():
     """recipe.val_episodes=100 with recipe.start_val_episodes=50 validates the job's candidates on 100 episodes
     and leaves the stage's choice (50) and its cache key as they were; without it the stage is another."""
@@ -161,6 +179,12 @@ def test_plain_recipe_is_make_train():
         (["recipe.warm_keep=4"], "recipe.warm_keep needs recipe.start_intensity"),
         (["recipe.warm_actor_ema=0.99"], "recipe.warm_actor_ema needs recipe.start_intensity"),
         (["recipe.start_val_episodes=50"], "recipe.start_val_episodes needs recipe.start_intensity"),
+        (["+recipe.warm_algo.lr=0.1"], "recipe.warm_algo needs recipe.start_intensity"),
+        (["experiment=robust", "+recipe.warm_algo.entropy=0.5"], "recipe.warm_algo: entropy not an algo key"),
+        (["experiment=robust", "+recipe.warm_algo.actor_ema=0.99", "recipe.warm_actor_ema=0.999"],
+         "recipe.warm_actor_ema and recipe.warm_algo.actor_ema: set one"),
+        (["experiment=robust", "+recipe.warm_algo.lr=abc"], "recipe.warm_algo.lr='abc' is no value of algo.lr"),
+        (["experiment=robust", "+recipe.warm_algo.actor_ema=1.5"], "algo.actor_ema must be in"),
         (["experiment=robust", "recipe.start_val_episodes=0"], "recipe.start_val_episodes must be >= 1 or null"),
         (["experiment=robust", "recipe.warm_actor_ema=1.5"], "algo.actor_ema must be in"),
     ],

@@ -162,9 +162,8 @@ def job_config(cfg: DictConfig, stage: dict | None) -> DictConfig:
     c.algo.critic_warmup_updates = int(cfg.recipe.warmup_updates)
     if cfg.recipe.warm_keep is not None:
         c.checkpoint.keep = int(cfg.recipe.warm_keep)
-    if cfg.recipe.warm_actor_ema is not None:
-        c.algo.actor_ema = float(cfg.recipe.warm_actor_ema)
-    for key, value in cfg.recipe.warm_algo.items():
+    ema = {} if cfg.recipe.warm_actor_ema is None else {"actor_ema": float(cfg.recipe.warm_actor_ema)}
+    for key, value in {**cfg.recipe.warm_algo, **ema}.items():
         try:
             c.algo[key] = value
         except ValidationError as exc:

@@ -368,3 +368,21 @@ def test_a_checkpoint_without_an_average_starts_it_from_its_actors():
     again.load_state_dict(again.fit_state(agents.state_dict()))  # strict: no avg_actor keys left
     with pytest.raises(RuntimeError, match="avg_actor"):
         again.load_state_dict(agents.state_dict())
+
+
+def test_a_warm_start_keeps_its_own_loss_settings():
+    """fit_state: the checkpoint's networks and temperatures, this config's target entropy, temperature bounds
+    and gamma (torchrl keeps them as loss buffers, which load_state_dict would overwrite)."""
+    torch.manual_seed(10)
+    stage = SACAgents(NetSpec(image_size=16), **HP)
+    warm_hp = {**HP, "gamma": 0.9, "target_entropy": 0.3}
+    warm = SACAgents(NetSpec(image_size=16), **warm_hp, min_alpha=1e-3, max_alpha=2.0)
+    warm.load_state_dict(warm.fit_state(stage.state_dict()))
+    assert warm.loss.target_entropy.item() == pytest.approx(0.3)
+    assert warm.loss.min_log_alpha.item() == pytest.approx(math.log(1e-3))
+    assert warm.loss.max_log_alpha.item() == pytest.approx(math.log(2.0))
+    assert warm.loss.value_estimator.gamma.item() == pytest.approx(0.9)
+    assert stage.loss.target_entropy.item() != pytest.approx(0.3)
+    assert torch.equal(warm.loss.log_alpha, stage.loss.log_alpha)
+    for a, b in zip(warm.actor.parameters(), stage.actor.parameters(), strict=True):
+        assert torch.equal(a, b)

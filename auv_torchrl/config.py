@@ -139,6 +139,7 @@ class RecipeConfig:
     val_seed_offset: int = MISSING  # their env seeds: seed + val_seed_offset + k, away from Table 1's
     keep: int = MISSING  # kept checkpoints of every stage (checkpoint.keep): the selection's candidates
     warm_keep: int | None = MISSING  # the warm-started job's kept checkpoints instead; None: keep
+    stage_candidates: bool = MISSING  # with a start stage: its kept checkpoints are candidates too
     warm_actor_ema: float | None = MISSING  # the warm-started job's algo.actor_ema instead; None: algo's
     warm_algo: dict[str, Any] = MISSING  # algo keys the warm-started job sets instead ({}: none)
     episodes: int = MISSING  # Table 1 episodes at the job's intensity (eval/table1.json); 0: none

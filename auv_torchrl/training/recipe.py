@@ -123,6 +123,7 @@ def check_recipe(cfg: DictConfig, devices: bool = True) -> None:
          "recipe.start_val_episodes needs recipe.start_intensity (it is for the start stage's choice)"),
         (r.warm_keep is None or r.warm_keep >= 1, f"recipe.warm_keep must be >= 1 or null, got {r.warm_keep}"),
         (staged or r.warm_keep is None, "recipe.warm_keep needs recipe.start_intensity (it is for the warm starts)"),
+        (staged or r.stage_candidates, "recipe.stage_candidates=false needs recipe.start_intensity (a stage)"),
         (staged or r.warm_actor_ema is None,
          "recipe.warm_actor_ema needs recipe.start_intensity (it is for the warm starts)"),
         (staged or not r.warm_algo, "recipe.warm_algo needs recipe.start_intensity (it is for the warm starts)"),
@@ -175,7 +176,7 @@ def job_config(cfg: DictConfig, stage: dict | None) -> DictConfig:
 
 def validation(cfg: DictConfig, job: Path, stage: dict | None) -> list[Path]:
     """Validation results of every candidate at the job's intensity (or at each of recipe.val_intensities): the
-    stage's kept checkpoints, then the job's. Those of the stage are written in the job dir
+    stage's kept checkpoints (unless recipe.stage_candidates is false), then the job's. Those of the stage are written in the job dir
     (JOB/select/stage-<checkpoint>.json; with val_intensities stage-<checkpoint>_i<X>.json): jobs only read
     the stage, except that at its own intensity its results are there already (used when the stage's choice
     played recipe.val_episodes)."""
@@ -186,7 +187,7 @@ def validation(cfg: DictConfig, job: Path, stage: dict | None) -> list[Path]:
     wanted = []
     kept = export_kept(job)
     for inten in intensities:
-        for cand in [] if stage is None else stage["candidates"]:
+        for cand in stage["candidates"] if stage and cfg.recipe.stage_candidates else []:
             own = cand / f"validation_i{inten}.json"
             name = f"stage-{cand.name}" + ("" if given is None else f"_i{inten}")
             reuse = same_episodes and own.is_file()

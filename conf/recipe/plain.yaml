@@ -19,6 +19,7 @@ val_intensities: null   # where candidates are validated (their mean over them d
 val_seed_offset: 2000000  # their env seeds: seed + this + k (Table 1's: eval.seed_offset, 1000000)
 keep: 2                 # kept checkpoints of every stage (checkpoint.keep)
 warm_keep: null         # with a start stage: the warm-started job's kept checkpoints instead; null: keep
+stage_candidates: true  # with a start stage and select: its kept checkpoints are candidates too; false: the job's only
 warm_actor_ema: null    # with a start stage: the warm-started job's algo.actor_ema instead; null: algo's
 warm_algo: {}           # with a start stage: algo keys the warm-started job sets instead, e.g. {target_entropy: 0.5}
 episodes: 0             # Table 1 episodes of the chosen policy at the job's intensity (eval/table1.json)

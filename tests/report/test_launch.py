@@ -150,6 +150,30 @@ def test_a_job_reuses_the_stage_s_validation_only_on_the_same_episodes(tmp_path)
     assert validation(other, job, stage) == [job / "select" / "stage-checkpoint-1_i0.5.json"]
 
 
+def test_stage_candidates_false_validates_the_job_s_checkpoints_only(tmp_path):
+    """recipe.stage_candidates=false leaves the stage's kept checkpoints out of the job's choice: none of them is
+    validated (nothing is written for them), the job's own are; the stage and its cache key are unchanged."""
+    from auv_torchrl.config import compose as compose_cfg
+    from auv_torchrl.training.recipe import validation
+    from auv_torchrl.training.stages import stage_config, stage_key
+
+    cand, job = tmp_path / "stage" / "select" / "checkpoint-1", tmp_path / "job"
+    own = job / "select" / "checkpoint-2"
+    for d in (cand, own):
+        d.mkdir(parents=True)
+    (job / "checkpoints" / "checkpoint-2").mkdir(parents=True)
+    (own / "policy.pt").write_text("")  # exported already
+    (own / "validation_i1.0.json").write_text("{}")  # there already: nothing is played
+    (job / "select" / "stage-checkpoint-1_i1.0.json").write_text("{}")
+    stage = {"candidates": [cand]}
+    overrides = ["experiment=robust", "recipe.val_intensities=[1.0]"]
+    both, warm_only = compose_cfg(overrides), compose_cfg([*overrides, "recipe.stage_candidates=false"])
+    check_recipe(warm_only)
+    assert validation(both, job, stage) == [job / "select" / "stage-checkpoint-1_i1.0.json", own / "validation_i1.0.json"]
+    assert validation(warm_only, job, stage) == [own / "validation_i1.0.json"]
+    assert stage_key(stage_config(warm_only)) == stage_key(stage_config(both))
+
+
 def test_plain_recipe_is_make_train():
     cfg = _compose([])
     assert cfg.recipe.name == "plain" and cfg.recipe.start_intensity is None
@@ -177,6 +201,7 @@ def test_plain_recipe_is_make_train():
         (["experiment=robust", "recipe.eval_workers=0"], "recipe.eval_workers must be >= 1"),
         (["experiment=robust", "recipe.warm_keep=0"], "recipe.warm_keep must be >= 1 or null"),
         (["recipe.warm_keep=4"], "recipe.warm_keep needs recipe.start_intensity"),
+        (["recipe.stage_candidates=false"], "recipe.stage_candidates=false needs recipe.start_intensity"),
         (["recipe.warm_actor_ema=0.99"], "recipe.warm_actor_ema needs recipe.start_intensity"),
         (["recipe.start_val_episodes=50"], "recipe.start_val_episodes needs recipe.start_intensity"),
         (["+recipe.warm_algo.lr=0.1"], "recipe.warm_algo needs recipe.start_intensity"),

@@ -3,8 +3,8 @@
 With recipe.start_intensity the job's agents start from the shared start stage (training/stages.py): its kept
 checkpoint best on validation at the start intensity (recipe.select != none) or its last. The job then trains
 recipe.warm_frames at its own current.intensity (critics first, recipe.warmup_updates), or, without a start stage,
-collector.total_frames from scratch. recipe.select picks the policy among the stage's and the job's kept
-checkpoints on recipe.val_episodes validation episodes at the job's intensity (or at each of
+collector.total_frames from scratch. recipe.select picks the policy among the stage's (unless
+recipe.stage_candidates is false) and the job's kept checkpoints on recipe.val_episodes validation episodes at the job's intensity (or at each of
 recipe.val_intensities, scored by the mean); recipe.episodes Table 1 episodes of it go to JOB_DIR/eval/table1.json
 (the eval JSON), or with recipe.eval_intensities to eval/table1_i<X>.json at each. A los or random job
 (recipe.policy) only evaluates.
@@ -124,6 +124,7 @@ def check_recipe(cfg: DictConfig, devices: bool = True) -> None:
         (r.warm_keep is None or r.warm_keep >= 1, f"recipe.warm_keep must be >= 1 or null, got {r.warm_keep}"),
         (staged or r.warm_keep is None, "recipe.warm_keep needs recipe.start_intensity (it is for the warm starts)"),
         (staged or r.stage_candidates, "recipe.stage_candidates=false needs recipe.start_intensity (a stage)"),
+        (r.select != "none" or r.stage_candidates, "recipe.stage_candidates=false needs recipe.select != none"),
         (staged or r.warm_actor_ema is None,
          "recipe.warm_actor_ema needs recipe.start_intensity (it is for the warm starts)"),
         (staged or not r.warm_algo, "recipe.warm_algo needs recipe.start_intensity (it is for the warm starts)"),

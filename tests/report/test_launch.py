@@ -169,7 +169,10 @@ def test_stage_candidates_false_validates_the_job_s_checkpoints_only(tmp_path):
     overrides = ["experiment=robust", "recipe.val_intensities=[1.0]"]
     both, warm_only = compose_cfg(overrides), compose_cfg([*overrides, "recipe.stage_candidates=false"])
     check_recipe(warm_only)
-    assert validation(both, job, stage) == [job / "select" / "stage-checkpoint-1_i1.0.json", own / "validation_i1.0.json"]
+    assert validation(both, job, stage) == [
+        job / "select" / "stage-checkpoint-1_i1.0.json",
+        own / "validation_i1.0.json",
+    ]
     assert validation(warm_only, job, stage) == [own / "validation_i1.0.json"]
     assert stage_key(stage_config(warm_only)) == stage_key(stage_config(both))
 
@@ -202,6 +205,8 @@ def test_plain_recipe_is_make_train():
         (["experiment=robust", "recipe.warm_keep=0"], "recipe.warm_keep must be >= 1 or null"),
         (["recipe.warm_keep=4"], "recipe.warm_keep needs recipe.start_intensity"),
         (["recipe.stage_candidates=false"], "recipe.stage_candidates=false needs recipe.start_intensity"),
+        (["experiment=robust", "recipe.select=none", "recipe.stage_candidates=false"],
+         "recipe.stage_candidates=false needs recipe.select != none"),
         (["recipe.warm_actor_ema=0.99"], "recipe.warm_actor_ema needs recipe.start_intensity"),
         (["recipe.start_val_episodes=50"], "recipe.start_val_episodes needs recipe.start_intensity"),
         (["+recipe.warm_algo.lr=0.1"], "recipe.warm_algo needs recipe.start_intensity"),

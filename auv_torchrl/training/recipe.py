@@ -4,8 +4,8 @@ With recipe.start_intensity the job's agents start from the shared start stage (
 checkpoint best on validation at the start intensity (recipe.select != none) or its last. The job then trains
 recipe.warm_frames at its own current.intensity (critics first, recipe.warmup_updates), or, without a start stage,
 collector.total_frames from scratch. recipe.select picks the policy among the stage's (unless
-recipe.stage_candidates is false) and the job's kept checkpoints on recipe.val_episodes validation episodes at the job's intensity (or at each of
-recipe.val_intensities, scored by the mean); recipe.episodes Table 1 episodes of it go to JOB_DIR/eval/table1.json
+recipe.stage_candidates is false) and the job's kept checkpoints on recipe.val_episodes validation episodes at
+the job's intensity (or at each of recipe.val_intensities, scored by the mean); recipe.episodes Table 1 episodes of it go to JOB_DIR/eval/table1.json
 (the eval JSON), or with recipe.eval_intensities to eval/table1_i<X>.json at each. A los or random job
 (recipe.policy) only evaluates.
 
@@ -177,8 +177,8 @@ def job_config(cfg: DictConfig, stage: dict | None) -> DictConfig:
 
 def validation(cfg: DictConfig, job: Path, stage: dict | None) -> list[Path]:
     """Validation results of every candidate at the job's intensity (or at each of recipe.val_intensities): the
-    stage's kept checkpoints (unless recipe.stage_candidates is false), then the job's. Those of the stage are written in the job dir
-    (JOB/select/stage-<checkpoint>.json; with val_intensities stage-<checkpoint>_i<X>.json): jobs only read
+    stage's kept checkpoints (unless recipe.stage_candidates is false), then the job's. Those of the stage are
+    written in the job dir (JOB/select/stage-<checkpoint>.json; with val_intensities stage-<checkpoint>_i<X>.json): jobs only read
     the stage, except that at its own intensity its results are there already (used when the stage's choice
     played recipe.val_episodes)."""
     given = cfg.recipe.val_intensities

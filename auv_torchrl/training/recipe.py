@@ -5,8 +5,8 @@ checkpoint best on validation at the start intensity (recipe.select != none) or 
 recipe.warm_frames at its own current.intensity (critics first, recipe.warmup_updates), or, without a start stage,
 collector.total_frames from scratch. recipe.select picks the policy among the stage's (unless
 recipe.stage_candidates is false) and the job's kept checkpoints on recipe.val_episodes validation episodes at
-the job's intensity (or at each of recipe.val_intensities, scored by the mean); recipe.episodes Table 1 episodes of it go to JOB_DIR/eval/table1.json
-(the eval JSON), or with recipe.eval_intensities to eval/table1_i<X>.json at each. A los or random job
+the job's intensity (or at each of recipe.val_intensities, scored by the mean); recipe.episodes Table 1
+episodes of it go to JOB_DIR/eval/table1.json (the eval JSON), or with recipe.eval_intensities to eval/table1_i<X>.json at each. A los or random job
 (recipe.policy) only evaluates.
 
 The job dir holds job.yaml, the job's config. Run again with the same config, a finished job (its table1.json,

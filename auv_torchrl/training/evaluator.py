@@ -10,6 +10,10 @@ blocking collection and written to run_dir/eval/step_<frames>.json.
 
 from __future__ import annotations
 
+import sys
+import threading
+import time
+from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
 
@@ -122,5 +126,47 @@ class TrainEvaluator:
             out = {**out, "video": str(gif)}
         return out
 
+    def threads(self) -> list[threading.Thread]:
+        """torchrl's threads behind the evaluator, once started (private names: docs/ARCHITECTURE.md)."""
+        ev = self.evaluator
+        return [t for t in (ev._async_thread, getattr(ev._backend, "_thread", None)) if t is not None]
+
     def shutdown(self) -> None:
-        self.evaluator.shutdown()
+        """Stop the worker. A round in flight (the job stops mid-round) is cut short: torchrl's evaluator
+        thread then raises as its worker goes, and that error is one line here, not a traceback."""
+        threads = [t for t in self.threads() if t.is_alive()]
+        if not (self.evaluator.pending and threads):
+            self.evaluator.shutdown()
+            return
+        with errors_of(threads) as caught:
+            end = time.monotonic() + 15
+            while any(t.is_alive() for t in threads) and time.monotonic() < end:
+                self.evaluator.shutdown(timeout=1.0)  # again: a worker still starting is stopped once up
+        ended = "; ".join(caught) or (
+            "it ended" if not any(t.is_alive() for t in threads) else "it still runs"
+        )
+        print(f"auv-train: the evaluation round at {self._frames_pending} frames was cut short as the job "
+              f"stopped (its thread: {ended}); it has no eval JSON", file=sys.stderr, flush=True)  # fmt: skip
+
+
+@contextmanager
+def errors_of(threads):
+    """While entered, an uncaught exception in one of `threads` is kept in the yielded list (one line each)
+    instead of printed; other threads' go to the hook as before. The hook stays while one of them runs on."""
+    caught: list[str] = []
+    previous = threading.excepthook
+
+    def hook(args) -> None:
+        if args.thread in threads:
+            caught.append(
+                f"{args.exc_type.__name__}: {(str(args.exc_value).strip().splitlines() or [''])[0]}"
+            )
+        else:
+            previous(args)
+
+    threading.excepthook = hook
+    try:
+        yield caught
+    finally:
+        if threading.excepthook is hook and not any(t.is_alive() for t in threads):
+            threading.excepthook = previous

@@ -140,6 +140,9 @@ def test_sigterm_checkpoints_the_running_job_and_the_rerun_resumes_it(tmp_path):
     stopped = json.loads((job / "progress.json").read_text())["frames"]
     assert 500 <= stopped < 2000
     assert f"stopped by SIGTERM at {stopped} frames" in _logs(sweep)["sac_i1.0_s0"]
+    line = next((ln for ln in err.splitlines() if ln.startswith("auv-launcher: #1 ")), err)
+    assert line.startswith("auv-launcher: #1 stopped after"), err  # not "exited with code 143"
+    assert f"auv-train: stopped by SIGTERM at {stopped} frames; checkpoint" in line
     assert (job / "checkpoints" / f"checkpoint-{stopped:012d}").is_dir()
     assert not (job / "eval" / "table1.json").exists()
     first = sweep / "sac_i0.25_s0" / "eval" / "table1.json"

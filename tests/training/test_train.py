@@ -741,6 +741,70 @@ def test_ctrl_c_checkpoints_at_the_steps_end_and_resume_records_where_it_went_on
     assert _progress(run_dir)["resumed_from_frames"] == stopped
 
 
+@pytest.mark.slow
+def test_sigterm_mid_evaluation_round_stops_with_one_message_and_no_traceback(tmp_path):
+    """SIGTERM to the process group while the training-time evaluator plays a round: the round is cut short
+    with one line, and its worker's going is not a traceback (torchrl's evaluator thread raises then)."""
+    run_dir = tmp_path / "run"
+    args = [*TINY, "collector.total_frames=4000", "eval.every_frames=200", "eval.episodes=1000"]
+    env = dict(os.environ, MUJOCO_GL="egl", PYOPENGL_PLATFORM="egl", AUV_NO_PROGRESS="1")
+    proc = subprocess.Popen([PY, "-m", "auv_torchrl.train", *args, f"hydra.run.dir={run_dir}"], cwd=REPO,
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)  # fmt: skip
+    try:
+        _wait_for(lambda: _progress(run_dir).get("frames", 0) >= 600, 240)
+        assert not list((run_dir / "eval").glob("step_*.json"))  # 1000 episodes: the round at 200 plays on
+        os.killpg(proc.pid, signal.SIGTERM)
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 128 + signal.SIGTERM, out[-2000:] + err[-3000:]
+    stopped = _progress(run_dir)["frames"]
+    cut = err.find("auv-train: the evaluation round at 200 frames was cut short as the job stopped")
+    assert 0 <= cut < err.find(f"auv-train: stopped by SIGTERM at {stopped} frames; checkpoint"), err[-3000:]
+    assert "Traceback" not in err, err[-3000:]
+    assert not (run_dir / "eval" / "step_200.json").exists()
+
+
+def test_errors_of_keeps_the_named_threads_errors_and_passes_on_the_others(monkeypatch):
+    import threading
+
+    from auv_torchrl.training.evaluator import errors_of
+
+    seen = []
+
+    def fake(args):
+        seen.append(args.thread.name)
+
+    monkeypatch.setattr(threading, "excepthook", fake)
+
+    def fail(msg):
+        raise RuntimeError(msg)
+
+    ours = threading.Thread(target=fail, args=("worker 0 went\nmore",), name="ours")
+    other = threading.Thread(target=fail, args=("other",), name="other")
+    with errors_of({ours}) as caught:
+        for t in (ours, other):
+            t.start()
+            t.join()
+    assert caught == ["RuntimeError: worker 0 went"] and seen == ["other"]
+    assert threading.excepthook is fake
+
+
+def test_the_evaluators_thread_names_train_evaluator_reads_are_torchrls(tmp_path):
+    """TrainEvaluator.threads reads torchrl's private Evaluator._async_thread and its backend's _thread."""
+    from auv_torchrl.training.builders import make_evaluator
+
+    cfg = compose_tiny()
+    ev = make_evaluator(cfg, OmegaConf.to_container(cfg, resolve=True), tmp_path)
+    try:
+        assert ev.evaluator._async_thread is None and ev.evaluator._backend._thread is None
+        assert ev.threads() == []
+    finally:
+        ev.shutdown()
+
+
 def test_ship_puts_policy_config_and_source_into_the_package_dir(tiny_run, tmp_path, capsys):
     from auv_torchrl.agents.policy_io import compose_policy, read_policy_file
     from auv_torchrl.training.ship import main

@@ -31,6 +31,8 @@ from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, open_dict
 
+from auv_torchrl.training.preempt import SIGNALS
+
 log = logging.getLogger(__name__)
 
 
@@ -41,6 +43,9 @@ class LocalParallelConf:
 
 
 ConfigStore.instance().store(group="hydra/launcher", name="local_parallel_schema", node=LocalParallelConf)
+
+
+STOP_CODES = {128 + s for s in SIGNALS}  # auv-train's exit code after a signal's checkpoint
 
 
 class JobFailed(RuntimeError):
@@ -144,6 +149,9 @@ class _Pool:
         else:
             why = f"exited with code {proc.exitcode}" if ret is None else "failed"
             last = _last_line(job_dir)
+            stopped = _stop_line(job_dir) if ret is None and proc.exitcode in STOP_CODES else ""
+            if stopped:  # auv-train checkpointed on a signal and exited
+                why, last = "stopped", stopped
             where = f"log: {job_dir}/job.log" if job_dir else "it stopped before its job dir was made"
             print(f"auv-launcher: #{idx} {why} after {wall:.0f} s: {last or '(no output)'} ({where})",
                   file=sys.stderr, flush=True)  # fmt: skip
@@ -153,12 +161,23 @@ class _Pool:
         self.results[idx] = ret
 
 
-def _last_line(job_dir: str | None) -> str:
+def _log_lines(job_dir: str | None) -> list[str]:
     try:
-        lines = (Path(job_dir) / "job.log").read_text(errors="replace").strip().splitlines()
+        return (Path(job_dir) / "job.log").read_text(errors="replace").strip().splitlines()
     except (OSError, TypeError):
-        return ""
+        return []
+
+
+def _last_line(job_dir: str | None) -> str:
+    lines = _log_lines(job_dir)
     return lines[-1].strip() if lines else ""
+
+
+def _stop_line(job_dir: str | None) -> str:
+    """auv-train's "stopped by SIGNAL at N frames; checkpoint ... written" line among job.log's last 5 (the log
+    is appended to: an earlier part's is further up), or ""."""
+    tail = _log_lines(job_dir)[-5:]
+    return next((ln.strip() for ln in reversed(tail) if ln.startswith("auv-train: stopped by ")), "")
 
 
 def _child(payload, conn) -> None:

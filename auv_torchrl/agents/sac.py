@@ -270,7 +270,9 @@ class SACAgents(nn.Module):
         scalar buffers are its settings (target entropy, temperature bounds, alpha_init, gamma): these agents'
         own, from their config, not the checkpoint's, so a warm start can change them."""
         state = dict(state)
-        state.update({k: b.clone() for k, b in self.named_buffers() if k.startswith("loss.") and b.dim() == 0})
+        state.update(
+            {k: b.clone() for k, b in self.named_buffers() if k.startswith("loss.") and b.dim() == 0}
+        )
         has_avg = any(k.startswith("avg_actor.") for k in state)
         if self.actor_ema is not None and not has_avg:
             state.update({"avg_" + k: v for k, v in state.items() if k.startswith("actor.")})

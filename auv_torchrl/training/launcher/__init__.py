@@ -31,8 +31,6 @@ from hydra.plugins.launcher import Launcher
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, open_dict
 
-from auv_torchrl.training.preempt import SIGNALS
-
 log = logging.getLogger(__name__)
 
 
@@ -43,9 +41,6 @@ class LocalParallelConf:
 
 
 ConfigStore.instance().store(group="hydra/launcher", name="local_parallel_schema", node=LocalParallelConf)
-
-
-STOP_CODES = {128 + s for s in SIGNALS}  # auv-train's exit code after a signal's checkpoint
 
 
 class JobFailed(RuntimeError):
@@ -149,7 +144,7 @@ class _Pool:
         else:
             why = f"exited with code {proc.exitcode}" if ret is None else "failed"
             last = _last_line(job_dir)
-            stopped = _stop_line(job_dir) if ret is None and proc.exitcode in STOP_CODES else ""
+            stopped = _stop_line(job_dir) if ret is None and _stopped_code(proc.exitcode) else ""
             if stopped:  # auv-train checkpointed on a signal and exited
                 why, last = "stopped", stopped
             where = f"log: {job_dir}/job.log" if job_dir else "it stopped before its job dir was made"
@@ -159,6 +154,14 @@ class _Pool:
                 ret = JobReturn(overrides=overrides, status=JobStatus.FAILED)
                 ret.return_value = JobFailed(f"job #{idx} ({' '.join(overrides)}) {why}: {last}")
         self.results[idx] = ret
+
+
+def _stopped_code(code: int | None) -> bool:
+    """auv-train's exit code after a signal's checkpoint: 128 + the signal (imported here, not at the top: Hydra
+    imports this plugin wherever it composes a config, the env's layer included)."""
+    from auv_torchrl.training.preempt import SIGNALS
+
+    return code in {128 + s for s in SIGNALS}
 
 
 def _log_lines(job_dir: str | None) -> list[str]:

@@ -6,8 +6,8 @@ recipe.warm_frames at its own current.intensity (critics first, recipe.warmup_up
 collector.total_frames from scratch. recipe.select picks the policy among the stage's (unless
 recipe.stage_candidates is false) and the job's kept checkpoints on recipe.val_episodes validation episodes at
 the job's intensity (or at each of recipe.val_intensities, scored by the mean); recipe.episodes Table 1
-episodes of it go to JOB_DIR/eval/table1.json (the eval JSON), or with recipe.eval_intensities to eval/table1_i<X>.json at each. A los or random job
-(recipe.policy) only evaluates.
+episodes of it go to JOB_DIR/eval/table1.json (the eval JSON), or with recipe.eval_intensities to
+eval/table1_i<X>.json at each. A los or random job (recipe.policy) only evaluates.
 
 The job dir holds job.yaml, the job's config. Run again with the same config, a finished job (its table1.json,
 or its policy.pt where recipe.episodes is 0) is skipped and an unfinished one resumes from its last checkpoint;
@@ -178,9 +178,9 @@ def job_config(cfg: DictConfig, stage: dict | None) -> DictConfig:
 def validation(cfg: DictConfig, job: Path, stage: dict | None) -> list[Path]:
     """Validation results of every candidate at the job's intensity (or at each of recipe.val_intensities): the
     stage's kept checkpoints (unless recipe.stage_candidates is false), then the job's. Those of the stage are
-    written in the job dir (JOB/select/stage-<checkpoint>.json; with val_intensities stage-<checkpoint>_i<X>.json): jobs only read
-    the stage, except that at its own intensity its results are there already (used when the stage's choice
-    played recipe.val_episodes)."""
+    written in the job dir (JOB/select/stage-<checkpoint>.json; with val_intensities
+    stage-<checkpoint>_i<X>.json): jobs only read the stage, except that at its own intensity its results are
+    there already (used when the stage's choice played recipe.val_episodes)."""
     given = cfg.recipe.val_intensities
     intensities = [float(cfg.current.intensity)] if given is None else [float(x) for x in given]
     start_eps = cfg.recipe.start_val_episodes
